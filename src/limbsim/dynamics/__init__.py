@@ -1,0 +1,1 @@
+"""Dynamic models: inverse and forward dynamics, mass matrix, friction, external forces."""

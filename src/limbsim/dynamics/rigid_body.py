@@ -1,0 +1,145 @@
+"""Inverse and forward dynamic models (seed 000 eqs 1.36–1.45; seed 002 §3.1.3), via Pinocchio.
+
+The model is ``τ = M(q) q̈ + C(q, q̇) q̇ + g(q) + Fv q̇ + Fs sign(q̇) − Σ J_kᵀ F_k``
+(seed 000 eq 1.36). M includes the rotor inertias Ia on its diagonal, as in
+seed 000 Table 1.2 (Pinocchio's armature). The last term is the joint torque that
+external forces F_k applied at points of the links produce (seed 000 Appendix B);
+it enters with a minus sign because F_k acts *on* the robot.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from .._checks import as_array, as_vector
+
+__all__ = ["PointForce", "RigidBodyDynamics"]
+
+
+@dataclass(frozen=True)
+class PointForce:
+    """A force applied to the robot at a point fixed in one of its frames.
+
+    Attributes
+    ----------
+    frame : str
+        The frame the point is fixed in (a phalanx, a fingertip).
+    force : (3,) array_like
+        Force on the robot, world axes [N].
+    point : (3,) array_like
+        Application point in the frame's coordinates [m]; default its origin.
+    moment : (3,) array_like
+        An additional pure moment, world axes [N·m]; default zero.
+    """
+
+    frame: str
+    force: Sequence[float]
+    point: Sequence[float] = (0.0, 0.0, 0.0)
+    moment: Sequence[float] = field(default=(0.0, 0.0, 0.0))
+
+
+class RigidBodyDynamics:
+    """Dynamics of a :class:`limbsim.Robot` (mixin). All arrays (n,), SI units."""
+
+    def friction_torque(self, qd) -> np.ndarray:
+        """Joint friction ``Fv q̇ + Fs sign(q̇)`` [N·m or N] (seed 000 eq 1.36)."""
+        qd = as_vector(qd, self.n, "qd")
+        return self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def inverse_dynamics(self, q, qd, qdd, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
+        """Joint torques that produce the accelerations `qdd` (Newton–Euler, RNEA).
+
+        Parameters
+        ----------
+        q, qd, qdd : (n,) array_like
+            Joint positions, velocities [·/s], accelerations [·/s²].
+        f_ext : sequence of PointForce, optional
+            Forces applied to the robot at points of its links.
+
+        Returns
+        -------
+        (n,) ndarray
+            τ of seed 000 eq 1.36, friction and rotor inertia included.
+
+        Examples
+        --------
+        >>> import numpy as np, limbsim
+        >>> hand = limbsim.load("hand9")
+        >>> q = hand.q_zero
+        >>> bool(np.allclose(hand.inverse_dynamics(q, 0 * q, 0 * q), hand.gravity(q)))
+        True
+        """
+        q = as_vector(q, self.n, "q")
+        qd = as_vector(qd, self.n, "qd")
+        qdd = as_vector(qdd, self.n, "qdd")
+        if f_ext:
+            tau = pin.rnea(self.model, self.data, q, qd, qdd, self._joint_forces(q, f_ext))
+        else:
+            tau = pin.rnea(self.model, self.data, q, qd, qdd)
+        return tau + self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def forward_dynamics(self, q, qd, tau, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
+        """Joint accelerations under torques `tau` (articulated-body algorithm, ABA).
+
+        Coulomb friction is ``Fs sign(q̇)``, zero at rest: sticking is left to the
+        simulator, which regularises it.
+
+        Parameters
+        ----------
+        q, qd, tau : (n,) array_like
+        f_ext : sequence of PointForce, optional
+
+        Returns
+        -------
+        (n,) ndarray
+            q̈ = M⁻¹ (τ − C q̇ − g − friction + Σ J_kᵀ F_k)  (seed 000 eq 1.45).
+        """
+        q = as_vector(q, self.n, "q")
+        qd = as_vector(qd, self.n, "qd")
+        tau = as_vector(tau, self.n, "tau")
+        tau_net = tau - self.viscous * qd - self.coulomb * np.sign(qd)
+        if f_ext:
+            return pin.aba(self.model, self.data, q, qd, tau_net, self._joint_forces(q, f_ext)).copy()
+        return pin.aba(self.model, self.data, q, qd, tau_net).copy()
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Inertia matrix A(q) of seed 000 eq 1.36, rotor inertias included; (n, n), symmetric."""
+        q = as_vector(q, self.n, "q")
+        return pin.crba(self.model, self.data, q).copy()
+
+    def gravity(self, q) -> np.ndarray:
+        """Gravity torques g(q) (seed 000 Q of eq 1.38); (n,)."""
+        q = as_vector(q, self.n, "q")
+        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+
+    def nonlinear_effects(self, q, qd) -> np.ndarray:
+        """``C(q, q̇) q̇ + g(q) + friction(q̇)``, so that ``τ = M q̈ + nonlinear_effects``; (n,)."""
+        q = as_vector(q, self.n, "q")
+        qd = as_vector(qd, self.n, "qd")
+        return pin.nonLinearEffects(self.model, self.data, q, qd) + self.viscous * qd + self.coulomb * np.sign(qd)
+
+    def coriolis_matrix(self, q, qd) -> np.ndarray:
+        """Coriolis and centrifugal matrix C(q, q̇) with Ṁ − 2C skew-symmetric; (n, n)."""
+        q = as_vector(q, self.n, "q")
+        qd = as_vector(qd, self.n, "qd")
+        return pin.computeCoriolisMatrix(self.model, self.data, q, qd).copy()
+
+    def _joint_forces(self, q: np.ndarray, f_ext: Sequence[PointForce]) -> list:
+        """Point forces as Pinocchio's per-joint spatial forces, each in its joint's frame."""
+        pin.forwardKinematics(self.model, self.data, q)
+        forces = [pin.Force.Zero() for _ in range(self.model.njoints)]
+        for k, pf in enumerate(f_ext):
+            if not isinstance(pf, PointForce):
+                raise ValueError(f"f_ext[{k}] must be a PointForce, got {type(pf).__name__}")
+            fr = self.model.frames[self.frame_id(pf.frame)]
+            jid = fr.parentJoint
+            R = self.data.oMi[jid].rotation
+            f = R.T @ as_array(pf.force, (3,), f"f_ext[{k}].force")
+            m = R.T @ as_array(pf.moment, (3,), f"f_ext[{k}].moment")
+            p = fr.placement.act(as_array(pf.point, (3,), f"f_ext[{k}].point"))
+            forces[jid] += pin.Force(f, np.cross(p, f) + m)
+        return forces

@@ -1,0 +1,1 @@
+"""Geometric and kinematic models: poses, Jacobians, inverse kinematics."""

@@ -1,0 +1,477 @@
+"""Robot description: the one TOML file a robot is written in, read and validated.
+
+A description is a tree of frames in the Khalil–Kleinfinger notation (seed 000
+eqs 1.5–1.6; Khalil & Dombre 2002). Frame j has an antecedent a(j) and six
+parameters (γ, b, α, d, θ, r)::
+
+    a(j)T_j = Rot(z, γ) · Trans(z, b) · Rot(x, α) · Trans(x, d) · Rot(z, θ) · Trans(z, r)
+
+For a revolute frame θ is the constant offset added to the joint variable, for a
+prismatic frame r is. A fixed frame (a fingertip) has no variable. Each frame
+carries the rigid link that moves with it: mass, centre of mass and inertia
+tensor about the centre of mass, all in that frame's axes. The file format is
+documented in ``docs/model-format.md``.
+
+The description is plain immutable data; :mod:`limbsim.models.pinocchio_model`
+compiles it into a Pinocchio model.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "Frame",
+    "RobotDescription",
+    "ModelFileError",
+    "parse_description",
+    "read_description",
+    "BASE",
+]
+
+#: Name of the root of every tree; frames whose antecedent is the base hang from it.
+BASE = "base"
+
+JOINT_TYPES = ("revolute", "prismatic", "fixed")
+ANGLE_UNITS = ("deg", "rad")
+
+_ROBOT_KEYS = {"name", "title", "source", "angle_unit", "gravity"}
+_BASE_KEYS = {"rotation", "translation"}
+_FRAME_KEYS = {
+    "name", "antecedent", "type", "gamma", "b", "alpha", "d", "theta", "r",
+    "limits", "velocity_limit", "effort_limit",
+    "mass", "com", "inertia", "rotor_inertia", "viscous", "coulomb", "note",
+}
+_KK_KEYS = ("gamma", "b", "alpha", "d", "theta", "r")
+_ANGLE_KEYS = ("gamma", "alpha", "theta")
+
+
+class ModelFileError(ValueError):
+    """A robot description that cannot be used; lists every problem found.
+
+    Attributes
+    ----------
+    source : str
+        The file (or ``"<string>"``) the description came from.
+    problems : list of str
+        One message per problem, each naming the frame and the field.
+    """
+
+    def __init__(self, source: str, problems: list[str]):
+        self.source = source
+        self.problems = list(problems)
+        lines = "\n".join(f"  - {p}" for p in self.problems)
+        super().__init__(f"{source}: {len(self.problems)} problem(s) in robot description:\n{lines}")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One frame of the tree and the link it carries, in SI units and radians.
+
+    Attributes
+    ----------
+    name, antecedent : str
+        This frame's name and its antecedent's (``"base"`` for the root).
+    joint_type : {"revolute", "prismatic", "fixed"}
+    gamma, b, alpha, d, theta, r : float
+        Khalil–Kleinfinger parameters [rad, m]; θ (revolute) or r (prismatic)
+        is the constant offset of the joint variable.
+    lower, upper : float
+        Joint limits [rad or m]; ±inf for a fixed frame.
+    velocity_limit, effort_limit : float
+        [rad/s or m/s], [N·m or N]; inf when not given.
+    mass : float
+        Link mass [kg].
+    com : tuple of 3 float
+        Centre of mass in this frame [m].
+    inertia : tuple of 6 float
+        (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the centre of mass, this frame's
+        axes [kg·m²]; off-diagonal entries are the tensor's, not products of
+        inertia with a minus sign.
+    rotor_inertia : float
+        Actuator inertia reflected to the joint, Ia [kg·m²] (seed 000 Table 1.2).
+    viscous, coulomb : float
+        Friction Fv [N·m·s/rad] and Fs [N·m] (seed 000 eq 1.36).
+    """
+
+    name: str
+    antecedent: str
+    joint_type: str
+    gamma: float = 0.0
+    b: float = 0.0
+    alpha: float = 0.0
+    d: float = 0.0
+    theta: float = 0.0
+    r: float = 0.0
+    lower: float = -math.inf
+    upper: float = math.inf
+    velocity_limit: float = math.inf
+    effort_limit: float = math.inf
+    mass: float = 0.0
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
+    rotor_inertia: float = 0.0
+    viscous: float = 0.0
+    coulomb: float = 0.0
+    note: str = ""
+
+    @property
+    def is_joint(self) -> bool:
+        """True for a revolute or prismatic frame."""
+        return self.joint_type != "fixed"
+
+    def inertia_matrix(self) -> np.ndarray:
+        """The (3, 3) inertia tensor about the centre of mass [kg·m²]."""
+        xx, yy, zz, xy, xz, yz = self.inertia
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """A validated robot: its frames in tree order (every antecedent first).
+
+    Attributes
+    ----------
+    name : str
+    frames : tuple of Frame
+    base_rotation : (3, 3) ndarray
+        Rotation from the Khalil–Kleinfinger base frame to the world.
+    base_translation : (3,) ndarray
+        Position of the base frame in the world [m].
+    gravity : (3,) ndarray
+        Gravity in the world [m/s²].
+    title, source : str
+        Free text: what the robot is and where its numbers come from.
+    path : str
+        The file it was read from, or ``"<string>"``.
+    """
+
+    name: str
+    frames: tuple[Frame, ...]
+    base_rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    base_translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -9.81]))
+    title: str = ""
+    source: str = ""
+    path: str = "<string>"
+
+    @property
+    def joints(self) -> tuple[Frame, ...]:
+        """The moving frames, in the order of the joint vector q."""
+        return tuple(f for f in self.frames if f.is_joint)
+
+    def frame(self, name: str) -> Frame:
+        """The frame called `name`; raises ValueError naming the known frames."""
+        for f in self.frames:
+            if f.name == name:
+                return f
+        raise ValueError(f"unknown frame {name!r}; frames are {[f.name for f in self.frames]}")
+
+
+def read_description(path: str | Path) -> RobotDescription:
+    """Read and validate a robot description file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file in the format of ``docs/model-format.md``.
+
+    Returns
+    -------
+    RobotDescription
+
+    Raises
+    ------
+    ModelFileError
+        Listing every problem found, each naming the file, the frame and the field.
+    FileNotFoundError
+        When the file does not exist.
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    return parse_description(text, source=str(path))
+
+
+def parse_description(text: str, source: str = "<string>") -> RobotDescription:
+    """Parse and validate the TOML text of a robot description.
+
+    Parameters
+    ----------
+    text : str
+        TOML text.
+    source : str
+        Name used in error messages (normally the file path).
+
+    Returns
+    -------
+    RobotDescription
+
+    Raises
+    ------
+    ModelFileError
+        Listing every problem found.
+
+    Examples
+    --------
+    >>> text = '''
+    ... [robot]
+    ... name = "pendulum"
+    ... angle_unit = "deg"
+    ... [[frame]]
+    ... name = "hinge"
+    ... antecedent = "base"
+    ... type = "revolute"
+    ... limits = [-90, 90]
+    ... mass = 1.0
+    ... com = [0.5, 0, 0]
+    ... inertia = [1e-3, 1e-3, 1e-3, 0, 0, 0]
+    ... '''
+    >>> desc = parse_description(text)
+    >>> desc.joints[0].upper
+    1.5707963267948966
+    """
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ModelFileError(source, [f"not valid TOML: {exc}"]) from None
+    return _Validator(source).description(doc)
+
+
+class _Validator:
+    """Collects every problem of one file instead of stopping at the first."""
+
+    def __init__(self, source: str):
+        self.source = source
+        self.problems: list[str] = []
+
+    def fail(self, where: str, message: str) -> None:
+        self.problems.append(f"{where}: {message}")
+
+    # -- scalar and vector fields -------------------------------------------------
+
+    def number(self, table: dict, key: str, where: str, default: float | None = None) -> float:
+        if key not in table:
+            if default is None:
+                self.fail(where, f"field {key!r} is missing")
+                return math.nan
+            return default
+        value = table[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(where, f"field {key!r} must be a number, got {value!r}")
+            return math.nan
+        if not math.isfinite(value):
+            self.fail(where, f"field {key!r} must be finite, got {value!r}")
+            return math.nan
+        return float(value)
+
+    def vector(self, table: dict, key: str, where: str, length: int, default=None) -> tuple:
+        if key not in table:
+            if default is None:
+                self.fail(where, f"field {key!r} is missing")
+                return (math.nan,) * length
+            return tuple(default)
+        value = table[key]
+        if not isinstance(value, list) or len(value) != length:
+            self.fail(where, f"field {key!r} must be a list of {length} numbers, got {value!r}")
+            return (math.nan,) * length
+        out = []
+        for i, item in enumerate(value):
+            out.append(self.number({f"{key}[{i}]": item}, f"{key}[{i}]", where))
+        return tuple(out)
+
+    def text(self, table: dict, key: str, where: str, default: str | None = None) -> str:
+        if key not in table:
+            if default is None:
+                self.fail(where, f"field {key!r} is missing")
+                return ""
+            return default
+        value = table[key]
+        if not isinstance(value, str):
+            self.fail(where, f"field {key!r} must be a string, got {value!r}")
+            return ""
+        return value
+
+    def unknown_keys(self, table: dict, allowed: set, where: str) -> None:
+        for key in sorted(set(table) - allowed):
+            self.fail(where, f"unknown field {key!r} (allowed: {', '.join(sorted(allowed))})")
+
+    # -- sections -----------------------------------------------------------------
+
+    def description(self, doc: dict) -> RobotDescription:
+        robot = doc.get("robot")
+        if not isinstance(robot, dict):
+            self.fail("[robot]", "section is missing")
+            robot = {}
+        self.unknown_keys(robot, _ROBOT_KEYS, "[robot]")
+        for key in sorted(set(doc) - {"robot", "base", "frame"}):
+            self.fail(f"[{key}]", "unknown section (allowed: robot, base, frame)")
+        name = self.text(robot, "name", "[robot]")
+        unit = self.text(robot, "angle_unit", "[robot]")
+        if unit and unit not in ANGLE_UNITS:
+            self.fail("[robot]", f"field 'angle_unit' must be 'deg' or 'rad', got {unit!r}")
+        scale = math.pi / 180.0 if unit == "deg" else 1.0
+        gravity = np.array(self.vector(robot, "gravity", "[robot]", 3, default=(0.0, 0.0, -9.81)))
+
+        base = doc.get("base", {})
+        if not isinstance(base, dict):
+            self.fail("[base]", "must be a table")
+            base = {}
+        self.unknown_keys(base, _BASE_KEYS, "[base]")
+        rotation = self.rotation(base)
+        translation = np.array(self.vector(base, "translation", "[base]", 3, default=(0.0, 0.0, 0.0)))
+
+        raw_frames = doc.get("frame", [])
+        if not isinstance(raw_frames, list) or not raw_frames:
+            self.fail("[[frame]]", "no frames: a robot needs at least one [[frame]] table")
+            raw_frames = []
+        frames = [self.frame(i, t, scale) for i, t in enumerate(raw_frames) if isinstance(t, dict)]
+        ordered = self.tree_order(frames)
+        if not any(f.is_joint for f in frames):
+            self.fail("[[frame]]", "no joint: at least one frame must be revolute or prismatic")
+        if self.problems:
+            raise ModelFileError(self.source, self.problems)
+        return RobotDescription(
+            name=name,
+            frames=tuple(ordered),
+            base_rotation=rotation,
+            base_translation=translation,
+            gravity=gravity,
+            title=robot.get("title", ""),
+            source=robot.get("source", ""),
+            path=self.source,
+        )
+
+    def rotation(self, base: dict) -> np.ndarray:
+        if "rotation" not in base:
+            return np.eye(3)
+        rows = base["rotation"]
+        if not (isinstance(rows, list) and len(rows) == 3):
+            self.fail("[base]", "field 'rotation' must be 3 rows of 3 numbers")
+            return np.eye(3)
+        matrix = np.array([self.vector({"rotation": row}, "rotation", "[base]", 3) for row in rows])
+        if np.all(np.isfinite(matrix)):
+            orthogonal = np.allclose(matrix @ matrix.T, np.eye(3), atol=1e-9)
+            if not orthogonal or np.linalg.det(matrix) < 0:
+                self.fail("[base]", "field 'rotation' is not a rotation matrix (orthonormal, det = +1)")
+        return matrix
+
+    def frame(self, index: int, table: dict, scale: float) -> Frame:
+        name = table.get("name")
+        where = f"frame {name!r}" if isinstance(name, str) else f"frame #{index + 1}"
+        self.unknown_keys(table, _FRAME_KEYS, where)
+        name = self.text(table, "name", where)
+        antecedent = self.text(table, "antecedent", where)
+        joint_type = self.text(table, "type", where)
+        if joint_type and joint_type not in JOINT_TYPES:
+            self.fail(where, f"field 'type' must be one of {', '.join(JOINT_TYPES)}, got {joint_type!r}")
+        kk = {k: self.number(table, k, where, default=0.0) for k in _KK_KEYS}
+        for k in _ANGLE_KEYS:
+            kk[k] *= scale
+
+        lower = upper = math.nan
+        if joint_type in ("revolute", "prismatic"):
+            lo, hi = self.vector(table, "limits", where, 2)
+            unit = scale if joint_type == "revolute" else 1.0
+            lower, upper = lo * unit, hi * unit
+            if lower > upper:
+                self.fail(where, f"field 'limits': lower limit {lo} is above upper limit {hi}")
+        else:
+            lower, upper = -math.inf, math.inf
+            if "limits" in table:
+                self.fail(where, "field 'limits' is given for a fixed frame, which has no joint")
+            for key in ("rotor_inertia", "viscous", "coulomb", "velocity_limit", "effort_limit"):
+                if key in table:
+                    self.fail(where, f"field {key!r} is given for a fixed frame, which has no joint")
+
+        mass = self.number(table, "mass", where, default=0.0)
+        if mass < 0:
+            self.fail(where, f"field 'mass' must be >= 0 kg, got {mass}")
+        com = self.vector(table, "com", where, 3, default=(0.0, 0.0, 0.0))
+        inertia = self.vector(table, "inertia", where, 6, default=(0.0,) * 6)
+        self.check_inertia(inertia, mass, where)
+        nonneg = {}
+        for key in ("rotor_inertia", "viscous", "coulomb"):
+            nonneg[key] = self.number(table, key, where, default=0.0)
+            if nonneg[key] < 0:
+                self.fail(where, f"field {key!r} must be >= 0, got {nonneg[key]}")
+        limits = {}
+        for key in ("velocity_limit", "effort_limit"):
+            limits[key] = self.number(table, key, where, default=math.inf)
+            if limits[key] <= 0:
+                self.fail(where, f"field {key!r} must be > 0, got {limits[key]}")
+        if joint_type == "revolute" and math.isfinite(limits["velocity_limit"]):
+            limits["velocity_limit"] *= scale
+        return Frame(
+            name=name, antecedent=antecedent, joint_type=joint_type, **kk,
+            lower=lower, upper=upper, mass=mass, com=com, inertia=inertia,
+            note=table.get("note", "") if isinstance(table.get("note", ""), str) else "",
+            **nonneg, **limits,
+        )
+
+    def check_inertia(self, inertia: tuple, mass: float, where: str) -> None:
+        if not all(math.isfinite(v) for v in inertia):
+            return
+        xx, yy, zz, xy, xz, yz = inertia
+        tensor = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+        if not np.any(tensor):
+            return  # a massless or point-mass link carries no rotational inertia
+        eig = np.linalg.eigvalsh(tensor)
+        if eig[0] <= 0:
+            self.fail(where, f"field 'inertia' is not positive definite (eigenvalues {eig.tolist()})")
+            return
+        # The principal moments of a real body satisfy the triangle inequality.
+        a, b, c = eig
+        tol = 1e-12 * c
+        if a + b < c - tol:
+            self.fail(
+                where,
+                f"field 'inertia' violates the triangle inequality of principal moments "
+                f"({a:.3g} + {b:.3g} < {c:.3g}): no rigid body has this tensor",
+            )
+        if mass == 0:
+            self.fail(where, "field 'inertia' is non-zero but 'mass' is 0")
+
+    def tree_order(self, frames: list[Frame]) -> list[Frame]:
+        """Frames sorted so every antecedent comes before its children."""
+        by_name: dict[str, Frame] = {}
+        for f in frames:
+            if not f.name:
+                continue
+            if f.name == BASE:
+                self.fail(f"frame {f.name!r}", f"field 'name': {BASE!r} is reserved for the root")
+            elif f.name in by_name:
+                self.fail(f"frame {f.name!r}", "field 'name': duplicate frame name")
+            else:
+                by_name[f.name] = f
+        for f in by_name.values():
+            if f.antecedent and f.antecedent != BASE and f.antecedent not in by_name:
+                self.fail(f"frame {f.name!r}", f"field 'antecedent': unknown frame {f.antecedent!r}")
+        # Depth-first placement keeps file order whenever antecedents come first.
+        ordered: list[Frame] = []
+        state: dict[str, str] = {}  # name -> "visiting" | "placed"
+
+        def place(f: Frame) -> bool:
+            if state.get(f.name) == "placed":
+                return True
+            if state.get(f.name) in ("visiting", "cyclic"):
+                return False
+            state[f.name] = "visiting"
+            parent = by_name.get(f.antecedent)
+            if parent is not None and not place(parent):
+                if state.get(f.name) == "visiting":
+                    self.fail(f"frame {f.name!r}", f"field 'antecedent': cycle through {f.antecedent!r}")
+                    state[f.name] = "cyclic"
+                return False
+            state[f.name] = "placed"
+            ordered.append(f)
+            return True
+
+        for f in by_name.values():
+            if f.antecedent == BASE or f.antecedent in by_name:
+                place(f)
+        return ordered

@@ -1,0 +1,157 @@
+"""`Robot`: a description compiled to Pinocchio, with the model/data split kept.
+
+The Pinocchio ``model`` is the immutable description of the rigid bodies; the
+``data`` holds scratch buffers that every call reuses, so hot loops do not
+allocate more than the arrays they return. A Robot is therefore not thread-safe:
+give each thread its own with :meth:`Robot.copy`.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .dynamics.rigid_body import RigidBodyDynamics
+from .kinematics.forward import ForwardKinematics
+from .kinematics.inverse import InverseKinematics
+from .models.description import BASE, RobotDescription, read_description
+from .models.pinocchio_model import build_pinocchio_model
+
+__all__ = ["Robot", "load", "shipped_robots"]
+
+_DATA = Path(__file__).parent / "models" / "data"
+
+
+def shipped_robots() -> list[str]:
+    """Names of the robots shipped with limbsim (``hand9``, ``arm15``, …)."""
+    return sorted(p.stem for p in _DATA.glob("*.toml"))
+
+
+def load(name_or_path: str | Path) -> "Robot":
+    """Load a shipped robot by name or a description file by path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        ``"hand9"``, ``"arm15"``, or a path to a ``.toml`` description.
+
+    Returns
+    -------
+    Robot
+
+    Raises
+    ------
+    ModelFileError
+        If the file is not a valid description (every problem is listed).
+    FileNotFoundError
+        If it is neither a shipped robot nor an existing file.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> hand.n, hand.joint_names[:3]
+    (9, ['middle_mcp', 'middle_pip', 'middle_dip'])
+    """
+    path = Path(name_or_path)
+    if not path.suffix and str(name_or_path) in shipped_robots():
+        path = _DATA / f"{name_or_path}.toml"
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"{name_or_path!s}: neither a shipped robot ({', '.join(shipped_robots())}) nor an existing file"
+        )
+    return Robot(read_description(path))
+
+
+class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
+    """A robot prosthesis: its description, its Pinocchio model and data.
+
+    Parameters
+    ----------
+    description : RobotDescription
+
+    Attributes
+    ----------
+    description : RobotDescription
+    model, data : pinocchio.Model, pinocchio.Data
+    n : int
+        Degrees of freedom.
+    joint_names, frame_names : list of str
+    q_min, q_max : (n,) ndarray
+        Joint limits [rad or m].
+    q_zero : (n,) ndarray
+        The zero configuration (all joint variables 0).
+    viscous, coulomb : (n,) ndarray
+        Friction coefficients Fv, Fs.
+    """
+
+    def __init__(self, description: RobotDescription):
+        self.description = description
+        self.model = build_pinocchio_model(description)
+        self.data = self.model.createData()
+        joints = description.joints
+        self.n = len(joints)
+        self.joint_names = [f.name for f in joints]
+        self.frame_names = [BASE] + [f.name for f in description.frames]
+        self.q_min = np.array([f.lower for f in joints])
+        self.q_max = np.array([f.upper for f in joints])
+        self.q_zero = np.zeros(self.n)
+        self.viscous = np.array([f.viscous for f in joints])
+        self.coulomb = np.array([f.coulomb for f in joints])
+        self.rotor_inertia = np.array([f.rotor_inertia for f in joints])
+        self._frame_ids = {name: self.model.getFrameId(name) for name in self.frame_names}
+
+    @property
+    def name(self) -> str:
+        return self.description.name
+
+    def copy(self) -> "Robot":
+        """A Robot sharing the description but with its own model and data."""
+        return Robot(self.description)
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio frame index of a frame name; ValueError naming the known frames."""
+        try:
+            return self._frame_ids[frame]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown frame {frame!r}; frames are {self.frame_names}") from None
+
+    def joint_index(self, joint: str) -> int:
+        """Index of a joint in q; ValueError naming the known joints."""
+        try:
+            return self.joint_names.index(joint)
+        except ValueError:
+            raise ValueError(f"unknown joint {joint!r}; joints are {self.joint_names}") from None
+
+    def random_configuration(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits; (n,)."""
+        rng = np.random.default_rng() if rng is None else rng
+        return rng.uniform(self.q_min, self.q_max)
+
+    def parameter_table(self) -> list[dict]:
+        """The Khalil–Kleinfinger table: one row per frame, angles in degrees."""
+        rows = []
+        for j, f in enumerate(self.description.frames, start=1):
+            rows.append({
+                "j": j, "name": f.name, "a(j)": f.antecedent,
+                "σ": {"revolute": 0, "prismatic": 1, "fixed": 2}[f.joint_type],
+                "γ [°]": math.degrees(f.gamma), "b [m]": f.b, "α [°]": math.degrees(f.alpha),
+                "d [m]": f.d, "θ [°]": math.degrees(f.theta), "r [m]": f.r,
+            })
+        return rows
+
+    def __repr__(self) -> str:
+        head = f"Robot {self.name!r}: {self.n} DOF, {len(self.description.frames)} frames"
+        cols = ["j", "name", "a(j)", "σ", "γ [°]", "b [m]", "α [°]", "d [m]", "θ [°]", "r [m]"]
+        rows = [[_fmt(row[c]) for c in cols] for row in self.parameter_table()]
+        widths = [max(len(c), *(len(r[i]) for r in rows)) for i, c in enumerate(cols)]
+        line = lambda cells: "  ".join(cell.rjust(w) for cell, w in zip(cells, widths))
+        return "\n".join([head, line(cols), *(line(r) for r in rows)])
+
+
+def _fmt(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
