@@ -1,0 +1,1 @@
+"""The ``limbsim`` command line (typer + rich)."""

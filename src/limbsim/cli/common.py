@@ -1,0 +1,29 @@
+"""Helpers shared by the commands: loading robots with clean errors, rich output."""
+
+from __future__ import annotations
+
+from typing import NoReturn
+
+import typer
+from rich.console import Console
+
+from .. import ModelFileError, load
+
+console = Console()
+err_console = Console(stderr=True)
+
+
+def fail(message: str, code: int = 2) -> NoReturn:
+    """Print an error (no traceback) and exit with `code`."""
+    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    raise typer.Exit(code)
+
+
+def load_robot(name_or_path: str):
+    """`limbsim.load`, turning bad files and names into a clean exit."""
+    try:
+        return load(name_or_path)
+    except ModelFileError as exc:
+        fail(str(exc))
+    except FileNotFoundError as exc:
+        fail(str(exc))

@@ -1,0 +1,20 @@
+"""Entry point of the ``limbsim`` command: one module per command group registers here."""
+
+from __future__ import annotations
+
+import typer
+
+app = typer.Typer(
+    name="limbsim",
+    help="Model, simulate and control robotic upper-limb prostheses.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+# Each command module adds its commands to `app` on import.
+from . import model_commands  # noqa: E402,F401
+from . import reproduce_command  # noqa: E402,F401
+
+if __name__ == "__main__":  # pragma: no cover
+    app()

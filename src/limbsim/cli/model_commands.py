@@ -1,0 +1,85 @@
+"""``limbsim info``, ``limbsim fk``, ``limbsim export``: the robot description and its models."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.table import Table
+
+from .common import console, fail, load_robot
+from .main import app
+
+export_app = typer.Typer(help="Export a robot description to another format.", no_args_is_help=True)
+app.add_typer(export_app, name="export")
+
+
+@app.command()
+def info(robot: str = typer.Argument(..., help="Shipped robot name (hand9, arm15) or a .toml file.")) -> None:
+    """Print the Khalil–Kleinfinger table, the joints and their limits."""
+    r = load_robot(robot)
+    d = r.description
+    console.print(f"[bold]{r.name}[/]: {d.title}  ({r.n} DOF, {len(d.frames)} frames)")
+    if d.source:
+        console.print(f"source: {d.source}")
+    table = Table(title="Khalil–Kleinfinger parameters")
+    rows = r.parameter_table()
+    for col in rows[0]:
+        table.add_column(col, justify="right")
+    for row in rows:
+        table.add_row(*(f"{v:.6g}" if isinstance(v, float) else str(v) for v in row.values()))
+    console.print(table)
+    joints = Table(title="Joints")
+    for col in ("joint", "type", "lower", "upper", "mass [kg]", "Ia [kg·m²]", "Fv", "Fs"):
+        joints.add_column(col, justify="right")
+    for f in d.joints:
+        unit = "°" if f.joint_type == "revolute" else " m"
+        conv = math.degrees if f.joint_type == "revolute" else float
+        joints.add_row(f.name, f.joint_type, f"{conv(f.lower):.4g}{unit}", f"{conv(f.upper):.4g}{unit}",
+                       f"{f.mass:.4g}", f"{f.rotor_inertia:.3g}", f"{f.viscous:.3g}", f"{f.coulomb:.3g}")
+    console.print(joints)
+
+
+@app.command()
+def fk(
+    robot: str = typer.Argument(..., help="Shipped robot name or a .toml file."),
+    q: str = typer.Option(None, "--q", help="Joint positions, comma-separated (default: zero)."),
+    degrees: bool = typer.Option(False, "--deg", help="Read --q in degrees."),
+    frame: list[str] = typer.Option(None, "--frame", help="Frames to print (default: the fingertips)."),
+) -> None:
+    """Print frame positions and orientations for a configuration."""
+    r = load_robot(robot)
+    if q is None:
+        qv = r.q_zero
+    else:
+        try:
+            qv = np.array([float(x) for x in q.replace(" ", "").split(",") if x != ""])
+        except ValueError:
+            fail(f"--q: expected {r.n} comma-separated numbers, got {q!r}")
+        if qv.shape != (r.n,):
+            fail(f"--q: {r.name} has {r.n} joints ({', '.join(r.joint_names)}), got {qv.size} values")
+        if degrees:
+            qv = np.radians(qv)
+    children = {f.antecedent for f in r.description.frames}
+    names = frame or [f.name for f in r.description.frames if f.name not in children]
+    for name in names:
+        if name not in r.frame_names:
+            fail(f"--frame: unknown frame {name!r}; frames are {r.frame_names}")
+    poses = r.frame_poses(qv)
+    table = Table(title=f"{r.name} at q = [{', '.join(f'{x:.4g}' for x in qv)}] rad")
+    for col in ("frame", "x [m]", "y [m]", "z [m]", "roll [°]", "pitch [°]", "yaw [°]"):
+        table.add_column(col, justify="right")
+    for name in names:
+        T = poses[name]
+        rpy = np.degrees(_rpy(T[:3, :3]))
+        table.add_row(name, *(f"{v:.6f}" for v in T[:3, 3]), *(f"{v:.2f}" for v in rpy))
+    console.print(table)
+
+
+def _rpy(R: np.ndarray) -> np.ndarray:
+    """Roll-pitch-yaw (x-y-z fixed axes) of a rotation matrix."""
+    import pinocchio as pin
+
+    return pin.rpy.matrixToRpy(R)

@@ -1,0 +1,17 @@
+"""`limbsim reproduce`: regenerate the theses' results beside the thesis values.
+
+Each section is a function ``run(ctx: ReportContext) -> Section`` in its own
+module; :data:`SECTIONS` lists them in report order as ``key: "module:function"``
+so a section is imported only when it runs. To add a section, write the module
+and add one line here.
+"""
+
+from __future__ import annotations
+
+from .report import Comparison, ReportContext, Section, write_report
+
+__all__ = ["SECTIONS", "Comparison", "ReportContext", "Section", "write_report"]
+
+SECTIONS: dict[str, str] = {
+    "geometric": "limbsim.reproduce.geometric:run",
+}
