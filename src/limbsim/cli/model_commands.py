@@ -83,3 +83,19 @@ def _rpy(R: np.ndarray) -> np.ndarray:
     import pinocchio as pin
 
     return pin.rpy.matrixToRpy(R)
+
+
+@export_app.command("urdf")
+def export_urdf_command(
+    robot: str = typer.Argument(..., help="Shipped robot name or a .toml file."),
+    output: Path = typer.Option(..., "-o", "--output", help="URDF file to write."),
+) -> None:
+    """Write the robot as URDF (links named as frames, joints '<frame>_joint')."""
+    from ..models.urdf import export_urdf
+
+    r = load_robot(robot)
+    try:
+        path = export_urdf(r, output)
+    except OSError as exc:
+        fail(f"--output {output}: {exc.strerror or exc}")
+    console.print(f"wrote [bold]{path}[/] ({r.n} joints, {len(r.description.frames)} frames)")
