@@ -1,0 +1,6 @@
+"""Closed-loop simulation: plant forward dynamics + a controller, logged as a result."""
+
+from .result import SimulationDiverged, SimulationResult
+from .simulator import INTEGRATORS, limit_setpoints, simulate
+
+__all__ = ["simulate", "SimulationResult", "SimulationDiverged", "INTEGRATORS", "limit_setpoints"]

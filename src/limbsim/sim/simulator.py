@@ -1,0 +1,281 @@
+"""Closed-loop simulation of a robot driven by a joint-space controller.
+
+The plant is the robot's forward dynamics (Pinocchio ABA) with its rotor
+inertias and friction, ``q̈ = A(q)⁻¹ (τ − H(q, q̇) − Fv q̇ − Fs s(q̇))`` (seed 000
+eqs 1.36 and 1.45; seed 002 eq 3.4), the "Dynamic Model" block of seed 002
+Fig. 3.3. The controller is sampled at a fixed rate with zero-order hold (a
+digital controller, default 1 kHz) or evaluated continuously as in the theses'
+Simulink diagrams. Reference positions are first limited to the joint ranges
+(the "set-point limiting" block): where a set-point lies outside a joint's
+range it is clipped and its velocity and acceleration are zeroed.
+
+Integration is either classic fixed-step Runge–Kutta 4 (``integrator="rk4"``,
+fast, with ``step`` seconds per step) or one of SciPy's ODE solvers (``"RK45"``,
+``"DOP853"``, ``"Radau"``, ``"BDF"``, ``"LSODA"``, …, adaptive, with
+``rtol``/``atol``). With zero-order hold the plant is integrated one control
+period at a time under a constant torque, so adaptive solvers never step over
+a torque change.
+
+Coulomb friction ``Fs s(q̇)`` uses ``s(v) = clip(v / v_c, −1, 1)`` with a small
+``coulomb_velocity`` v_c: it equals sign(v) outside ±v_c, is always dissipative
+(``s(v)·v ≥ 0``), and keeps the right-hand side Lipschitz for the integrators.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+import pinocchio as pin
+import scipy.integrate
+
+from ..robot import Robot
+from ..control.base import Controller
+from ..control.trajectory import Reference, Trajectory
+from .result import SimulationDiverged, SimulationResult
+
+__all__ = ["simulate", "INTEGRATORS", "limit_setpoints"]
+
+#: Accepted values of ``integrator``: fixed-step RK4 or a SciPy ``OdeSolver``.
+INTEGRATORS = ("rk4", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+
+
+def limit_setpoints(q_ref, qd_ref, qdd_ref, q_min, q_max):
+    """Clip reference positions to the joint ranges; zero q̇, q̈ where clipped.
+
+    Parameters
+    ----------
+    q_ref, qd_ref, qdd_ref : (m, n) or (n,) ndarray
+    q_min, q_max : (n,) ndarray
+
+    Returns
+    -------
+    (q, qd, qdd, clipped) : ndarrays of the input shape, and the boolean mask
+        of clipped entries.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> q, qd, qdd, hit = limit_setpoints(np.array([2.0]), np.array([1.0]), np.array([1.0]),
+    ...                                   np.array([-1.0]), np.array([1.0]))
+    >>> q.tolist(), qd.tolist(), hit.tolist()
+    ([1.0], [0.0], [True])
+    """
+    q = np.clip(q_ref, q_min, q_max)
+    clipped = q != q_ref
+    return q, np.where(clipped, 0.0, qd_ref), np.where(clipped, 0.0, qdd_ref), clipped
+
+
+class _Plant:
+    """q̈ of the robot under a torque, friction included (allocation: one ABA output copy)."""
+
+    def __init__(self, robot: Robot, coulomb_velocity: float):
+        self.model, self.data = robot.model, robot.data
+        self.viscous, self.coulomb = robot.viscous.copy(), robot.coulomb.copy()
+        self.has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
+        self.v_c = coulomb_velocity
+
+    def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        if self.has_friction:
+            tau = tau - self.viscous * qd - self.coulomb * np.clip(qd / self.v_c, -1.0, 1.0)
+        return pin.aba(self.model, self.data, q, qd, tau).copy()
+
+
+def simulate(
+    robot: Robot,
+    controller: Controller,
+    trajectory: Trajectory,
+    duration: float,
+    *,
+    control_rate: float | None = 1000.0,
+    integrator: str = "rk4",
+    step: float | None = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+    q0=None,
+    qd0=None,
+    limit_to_ranges: bool = True,
+    max_speed: float = 1e3,
+    log_rate: float = 1000.0,
+    coulomb_velocity: float = 1e-3,
+    progress: Callable[[float], None] | None = None,
+) -> SimulationResult:
+    """Run the closed loop robot + controller along a reference trajectory.
+
+    Parameters
+    ----------
+    robot : Robot
+        The plant.
+    controller : Controller
+        Any :class:`~limbsim.control.base.Controller`; it is :meth:`reset` first.
+    trajectory : Trajectory
+        The joint reference, evaluated from t = 0.
+    duration : float
+        Simulated time [s] > 0; a whole number of control (or log) periods.
+    control_rate : float or None
+        Controller sampling rate [Hz] with zero-order hold (default 1000), or
+        None to evaluate the controller continuously (stateless controllers only).
+    integrator : str
+        ``"rk4"`` (fixed step) or a SciPy solver name, see :data:`INTEGRATORS`.
+    step : float, optional
+        RK4 step [s]; default a quarter of the control (or log) period. Rounded
+        down so that a period holds a whole number of steps.
+    rtol, atol : float
+        Tolerances of the SciPy solvers.
+    q0, qd0 : (n,) array_like, optional
+        Initial state; default the (limited) reference at t = 0.
+    limit_to_ranges : bool
+        Apply set-point limiting to the joint ranges (default True).
+    max_speed : float
+        A joint speed above this [rad/s or m/s] counts as divergence.
+    log_rate : float
+        Sampling rate of the log in continuous mode [Hz]; with zero-order hold
+        the log has one row per control tick.
+    coulomb_velocity : float
+        Regularisation speed v_c of Coulomb friction [rad/s] (module docstring).
+    progress : callable(float), optional
+        Called with the completed fraction (0..1) about a hundred times.
+
+    Returns
+    -------
+    SimulationResult
+        One row per tick from t = 0 to `duration`.
+
+    Raises
+    ------
+    SimulationDiverged
+        When the state becomes non-finite or a joint exceeds `max_speed`; its
+        ``result`` holds the log up to the last good sample.
+    ValueError
+        On inconsistent arguments (each message names the argument).
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> from limbsim.control import ComputedTorque, rest_to_rest
+    >>> hand = limbsim.load("hand9")
+    >>> traj = rest_to_rest(hand.q_zero, hand.q_zero + 0.5, duration=0.1)
+    >>> res = simulate(hand, ComputedTorque(hand, kp=1e4, kv=200.0), traj, 0.1)
+    >>> res.q.shape, bool(res.max_abs_error().max() < 1e-3)
+    ((101, 9), True)
+    """
+    n = robot.n
+    if controller.n != n:
+        raise ValueError(f"controller has {controller.n} joints, robot {robot.name!r} has {n}")
+    if trajectory.n != n:
+        raise ValueError(f"trajectory has {trajectory.n} joints, robot {robot.name!r} has {n}")
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
+    if not (np.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be positive and finite, got {duration}")
+    continuous = control_rate is None
+    if continuous and controller.stateful:
+        raise ValueError("control_rate=None (continuous control) needs a stateless controller; "
+                         f"{type(controller).__name__} has internal state: give a control rate")
+    rate = log_rate if continuous else control_rate
+    if not (np.isfinite(rate) and rate > 0):
+        raise ValueError(f"{'log_rate' if continuous else 'control_rate'} must be positive, got {rate}")
+    if not (max_speed > 0 and coulomb_velocity > 0):
+        raise ValueError("max_speed and coulomb_velocity must be > 0")
+    period = 1.0 / rate
+    ticks = int(round(duration * rate))
+    if ticks < 1 or abs(ticks * period - duration) > 1e-9 * max(1.0, duration):
+        raise ValueError(f"duration {duration} s must be a whole number of periods of {period} s")
+    step = period / 4 if step is None else float(step)
+    if not (step > 0):
+        raise ValueError(f"step must be > 0, got {step}")
+    substeps = max(1, math.ceil(period / step - 1e-9))
+    h = period / substeps
+
+    times = np.arange(ticks + 1) * period
+    ref = trajectory.evaluate(times)
+    q_min, q_max = robot.q_min, robot.q_max
+    if limit_to_ranges:
+        q_ref, qd_ref, qdd_ref, clipped = limit_setpoints(ref.q, ref.qd, ref.qdd, q_min, q_max)
+    else:
+        q_ref, qd_ref, qdd_ref, clipped = ref.q, ref.qd, ref.qdd, np.zeros(ref.q.shape, bool)
+    q = q_ref[0].copy() if q0 is None else _state(q0, n, "q0")
+    qd = qd_ref[0].copy() if qd0 is None else _state(qd0, n, "qd0")
+
+    log_q, log_qd, log_tau = (np.empty((ticks + 1, n)) for _ in range(3))
+    plant = _Plant(robot, coulomb_velocity)
+    controller.reset()
+
+    def reference_at(t: float) -> Reference:
+        r = trajectory.evaluate(t)
+        if limit_to_ranges:
+            rq, rqd, rqdd, _ = limit_setpoints(r.q, r.qd, r.qdd, q_min, q_max)
+            return Reference(rq, rqd, rqdd)
+        return r
+
+    def accel(t: float, qx: np.ndarray, qdx: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        if continuous:
+            tau = controller.torque(t, qx, qdx, reference_at(t))
+        return plant.acceleration(qx, qdx, tau)
+
+    def ode(t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        return np.concatenate([y[n:], accel(t, y[:n], y[n:], tau)])
+
+    meta = {
+        "plant": robot.name, "controller": type(controller).__name__,
+        "law": getattr(controller, "law", None), "model": getattr(getattr(controller, "model", None), "name", None),
+        "control_rate": control_rate, "integrator": integrator, "step": h if integrator == "rk4" else None,
+        "rtol": rtol, "atol": atol, "duration": duration,
+        "limited_joints": [robot.joint_names[j] for j in np.flatnonzero(clipped.any(axis=0))],
+    }
+
+    def partial(k: int) -> SimulationResult:
+        return SimulationResult(robot.name, list(robot.joint_names), times[:k], log_q[:k].copy(), log_qd[:k].copy(),
+                                q_ref[:k], qd_ref[:k], qdd_ref[:k], log_tau[:k].copy(), meta)
+
+    report_every = max(1, ticks // 100)
+    for k in range(ticks + 1):
+        t = times[k]
+        tau = controller.torque(t, q, qd, Reference(q_ref[k], qd_ref[k], qdd_ref[k]))
+        log_q[k], log_qd[k], log_tau[k] = q, qd, tau
+        if k == ticks:
+            break
+        try:
+            if integrator == "rk4":
+                for i in range(substeps):
+                    ts = t + i * h
+                    a1 = accel(ts, q, qd, tau)
+                    q2, qd2 = q + 0.5 * h * qd, qd + 0.5 * h * a1
+                    a2 = accel(ts + 0.5 * h, q2, qd2, tau)
+                    q3, qd3 = q + 0.5 * h * qd2, qd + 0.5 * h * a2
+                    a3 = accel(ts + 0.5 * h, q3, qd3, tau)
+                    q4, qd4 = q + h * qd3, qd + h * a3
+                    a4 = accel(ts + h, q4, qd4, tau)
+                    q = q + (h / 6.0) * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
+                    qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            else:
+                solver = getattr(scipy.integrate, integrator)(
+                    lambda ts, y: ode(ts, y, tau), t, np.concatenate([q, qd]), times[k + 1], rtol=rtol, atol=atol)
+                while solver.status == "running":
+                    solver.step()
+                if solver.status == "failed":
+                    raise FloatingPointError(f"{integrator} failed: {solver.message}")
+                q, qd = solver.y[:n].copy(), solver.y[n:].copy()
+        except (FloatingPointError, ValueError, RuntimeError) as exc:
+            raise SimulationDiverged(f"simulation diverged at t = {times[k + 1]:.6g} s: {exc}",
+                                     partial(k + 1), float(times[k + 1])) from None
+        speed = np.abs(qd)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))) or speed.max() > max_speed:
+            j = int(np.nanargmax(np.where(np.isfinite(speed), speed, np.inf)))
+            raise SimulationDiverged(
+                f"simulation diverged at t = {times[k + 1]:.6g} s: joint {robot.joint_names[j]!r} "
+                f"speed {speed[j]:.3g} exceeds max_speed = {max_speed:g} (or the state is not finite); "
+                f"the log up to t = {times[k]:.6g} s is in the error's .result",
+                partial(k + 1), float(times[k + 1]))
+        if progress is not None and (k + 1) % report_every == 0:
+            progress((k + 1) / ticks)
+    return SimulationResult(robot.name, list(robot.joint_names), times, log_q, log_qd, q_ref, qd_ref, qdd_ref,
+                            log_tau, meta)
+
+
+def _state(value, n: int, name: str) -> np.ndarray:
+    x = np.asarray(value, dtype=float)
+    if x.shape != (n,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"{name} must be a finite vector of shape ({n},), got {x.shape}")
+    return x.copy()
