@@ -1,0 +1,275 @@
+"""Standard and base dynamic parameters (seed 000 §1.5.3, Table 1.2; seed 002 Table 3.1, B.1–B.5).
+
+The inverse dynamic model is linear in the standard parameters of each link j,
+``XX_j, XY_j, XZ_j, YY_j, YZ_j, ZZ_j, MX_j, MY_j, MZ_j, M_j, IA_j`` (the inertia
+tensor about the frame origin, the first moments, the mass, the rotor inertia;
+11 per joint as in the theses, plus ``FV_j, FS_j`` when friction is included):
+``Γ = W(q, q̇, q̈) χ``. Some columns of W are zero and some are linear
+combinations of others, so only a minimal set of combinations, the *base
+parameters*, determines the dynamics. They are found numerically (Gautier 1991):
+stack W over random states, take a rank-revealing QR with column pivoting,
+``W P = Q R``; the first r pivoted columns are the base columns and the others
+are combinations ``W_d = W_b β`` of them, which gives each base parameter as
+``χ_b,i + Σ_k β_ik χ_d,k``.
+
+The regressor is Pinocchio's ``computeJointTorqueRegressor`` (rigid bodies),
+with columns added for the rotor inertia (``q̈_j``) and friction
+(``q̇_j``, ``sign q̇_j``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import scipy.linalg
+
+__all__ = [
+    "PARAMETER_KINDS",
+    "parameter_names",
+    "standard_parameters",
+    "regressor",
+    "stacked_regressor",
+    "BaseParameters",
+    "base_parameters",
+]
+
+#: Standard parameters per joint (the order of the parameter vector; seed 000 §1.5.3).
+PARAMETER_KINDS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "IA", "FV", "FS")
+_RIGID = 10  # Pinocchio's dynamic parameters per joint: m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz
+# Position of each rigid kind in Pinocchio's per-joint vector.
+_FROM_PINOCCHIO = {"M": 0, "MX": 1, "MY": 2, "MZ": 3, "XX": 4, "XY": 5, "YY": 6, "XZ": 7, "YZ": 8, "ZZ": 9}
+
+
+def _kinds(friction: bool) -> tuple[str, ...]:
+    return PARAMETER_KINDS if friction else PARAMETER_KINDS[:11]
+
+
+def _joint_numbers(robot) -> list[int]:
+    """Frame numbers (1-based rows of the Khalil–Kleinfinger table) of the joints."""
+    number = {f.name: k for k, f in enumerate(robot.description.frames, start=1)}
+    return [number[name] for name in robot.joint_names]
+
+
+def parameter_names(robot, friction: bool = True) -> list[str]:
+    """Names of the standard parameters, ``XX1, XY1, …`` indexed by frame number.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> parameter_names(limbsim.load("hand9"), friction=False)[:12]
+    ['XX1', 'XY1', 'XZ1', 'YY1', 'YZ1', 'ZZ1', 'MX1', 'MY1', 'MZ1', 'M1', 'IA1', 'XX2']
+    """
+    return [f"{kind}{j}" for j in _joint_numbers(robot) for kind in _kinds(friction)]
+
+
+def standard_parameters(robot, friction: bool = True) -> np.ndarray:
+    """The robot's standard parameters, in :func:`parameter_names` order; (n·13,) or (n·11,).
+
+    Taken from the compiled Pinocchio model, so a fixed frame's mass is already
+    lumped into the link it is welded to. Inertias are about each frame's origin
+    [kg·m²], first moments in [kg·m], masses [kg].
+    """
+    kinds = _kinds(friction)
+    out = []
+    for k in range(robot.n):
+        jid = k + 1
+        rigid = robot.model.inertias[jid].toDynamicParameters()
+        values = {kind: rigid[i] for kind, i in _FROM_PINOCCHIO.items()}
+        values.update(IA=robot.rotor_inertia[k], FV=robot.viscous[k], FS=robot.coulomb[k])
+        out += [values[kind] for kind in kinds]
+    return np.array(out)
+
+
+def regressor(robot, q, qd, qdd, friction: bool = True) -> np.ndarray:
+    """W(q, q̇, q̈) with ``Γ = W χ`` (χ = :func:`standard_parameters`); (n, n·13) or (n, n·11).
+
+    Examples
+    --------
+    >>> import numpy as np, limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> rng = np.random.default_rng(0)
+    >>> q, qd, qdd = hand.random_configuration(rng), rng.normal(size=9), rng.normal(size=9)
+    >>> W = regressor(hand, q, qd, qdd)
+    >>> bool(np.allclose(W @ standard_parameters(hand), hand.inverse_dynamics(q, qd, qdd)))
+    True
+    """
+    kinds = _kinds(friction)
+    rigid = pin.computeJointTorqueRegressor(robot.model, robot.data, np.asarray(q, float),
+                                            np.asarray(qd, float), np.asarray(qdd, float))
+    n = robot.n
+    W = np.zeros((n, n * len(kinds)))
+    for k in range(n):
+        block = rigid[:, _RIGID * k:_RIGID * (k + 1)]
+        for c, kind in enumerate(kinds):
+            col = k * len(kinds) + c
+            if kind in _FROM_PINOCCHIO:
+                W[:, col] = block[:, _FROM_PINOCCHIO[kind]]
+            elif kind == "IA":
+                W[k, col] = qdd[k]
+            elif kind == "FV":
+                W[k, col] = qd[k]
+            else:
+                W[k, col] = np.sign(qd[k])
+    return W
+
+
+def stacked_regressor(robot, states: int = 200, rng: np.random.Generator | None = None,
+                      friction: bool = True, speed: float = 2.0, accel: float = 10.0) -> np.ndarray:
+    """W stacked over `states` random states (q within limits, q̇, q̈ uniform); (states·n, P)."""
+    rng = np.random.default_rng(0) if rng is None else rng
+    rows = []
+    for _ in range(states):
+        q = robot.random_configuration(rng)
+        rows.append(regressor(robot, q, rng.uniform(-speed, speed, robot.n),
+                              rng.uniform(-accel, accel, robot.n), friction))
+    return np.vstack(rows)
+
+
+@dataclass
+class BaseParameters:
+    """The base parameters of a robot and how they group the standard ones.
+
+    Attributes
+    ----------
+    names : list of str
+        Standard parameter names (all of them).
+    base_indices : (r,) ndarray of int
+        Standard parameters that give their name to a base parameter (``XX2`` -> ``XXR2``
+        when other parameters are grouped into it).
+    dependent_indices : (d,) ndarray of int
+        Standard parameters grouped into the base ones (non-zero columns only).
+    zero_indices : (z,) ndarray of int
+        Standard parameters with no effect on the dynamics (zero column).
+    beta : (r, d) ndarray
+        Grouping coefficients: base_i = χ[base_i] + Σ_k beta[i, k] χ[dependent_k].
+    rank : int
+        Number of base parameters r.
+    """
+
+    names: list[str]
+    base_indices: np.ndarray
+    dependent_indices: np.ndarray
+    zero_indices: np.ndarray
+    beta: np.ndarray
+
+    @property
+    def rank(self) -> int:
+        return len(self.base_indices)
+
+    @property
+    def base_names(self) -> list[str]:
+        """Name of each base parameter: ``R`` marks one that groups others (``ZZR1``), as in Table 1.2."""
+        out = []
+        for i, idx in enumerate(self.base_indices):
+            name = self.names[idx]
+            if np.any(np.abs(self.beta[i]) > 0):
+                kind = name.rstrip("0123456789")
+                name = f"{kind}R{name[len(kind):]}"
+            out.append(name)
+        return out
+
+    def combination_matrix(self) -> np.ndarray:
+        """K with χ_base = K χ; (r, P)."""
+        K = np.zeros((self.rank, len(self.names)))
+        K[np.arange(self.rank), self.base_indices] = 1.0
+        K[:, self.dependent_indices] = self.beta
+        return K
+
+    def values(self, standard: np.ndarray) -> np.ndarray:
+        """Base parameters of a standard-parameter vector; (r,)."""
+        return self.combination_matrix() @ np.asarray(standard, float)
+
+    def combinations(self, digits: int = 6) -> list[str]:
+        """Each base parameter written as its combination, e.g. ``ZZR1 = ZZ1 + IA1 + 0.00325·M2``."""
+        lines = []
+        for i, name in enumerate(self.base_names):
+            terms = [self.names[self.base_indices[i]]]
+            for k, idx in enumerate(self.dependent_indices):
+                c = self.beta[i, k]
+                if abs(c) > 0:
+                    mag = f"{abs(c):.{digits}g}"
+                    body = self.names[idx] if mag == "1" else f"{mag}·{self.names[idx]}"
+                    terms.append(("− " if c < 0 else "+ ") + body)
+            lines.append(f"{name} = {' '.join(terms)}")
+        return lines
+
+
+def base_parameters(robot, states: int = 200, friction: bool = False, rng: np.random.Generator | None = None,
+                    tolerance: float = 1e-9) -> BaseParameters:
+    """Base parameters by rank-revealing QR of the regressor stacked over random states.
+
+    Parameters
+    ----------
+    robot : Robot
+    states : int
+        Random states stacked; many more rows than parameters.
+    friction : bool
+        Include FV_j, FS_j (each is always a base parameter); the theses use the
+        11 inertial parameters per joint.
+    rng : numpy.random.Generator, optional
+    tolerance : float
+        A column counts as dependent when its |R_ii| is below ``tolerance·|R_00|``.
+
+    Returns
+    -------
+    BaseParameters
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> bp = base_parameters(limbsim.load("hand9"), states=60)
+    >>> bp.rank
+    40
+    """
+    W = stacked_regressor(robot, states, rng, friction)
+    names = parameter_names(robot, friction)
+    kinds = _kinds(friction)
+    # Columns are scaled to unit norm so neither the rank nor the choice favours heavy parameters.
+    norms = np.linalg.norm(W, axis=0)
+    nonzero = np.flatnonzero(norms > tolerance * norms.max())
+    Ws = W[:, nonzero] / norms[nonzero]
+    rank = _qr_rank(Ws, tolerance)
+    # Which independent columns name the base parameters is a choice; Khalil's grouping
+    # keeps XX, XY, XZ, YZ, ZZ, MX, MY, IA of each link and groups YY, MZ, M into them
+    # and into the antecedent, so those come last in the greedy order.
+    late = {"YY": 0, "MZ": 1, "M": 2}
+    priority = sorted(range(len(nonzero)), key=lambda c: (
+        kinds[nonzero[c] % len(kinds)] in late, late.get(kinds[nonzero[c] % len(kinds)], 0),
+        nonzero[c] // len(kinds), nonzero[c] % len(kinds)))
+    chosen = _greedy_independent(Ws, priority, tolerance)
+    if len(chosen) != rank:
+        raise RuntimeError(f"greedy selection found {len(chosen)} independent columns, QR rank is {rank}")
+    base_idx = np.sort(nonzero[chosen])
+    dep_idx = np.setdiff1d(nonzero, base_idx)
+    beta, *_ = np.linalg.lstsq(W[:, base_idx], W[:, dep_idx], rcond=None)
+    beta[np.abs(beta) < 1e-9 * max(1.0, np.abs(beta).max(initial=0.0))] = 0.0
+    return BaseParameters(
+        names=names,
+        base_indices=base_idx,
+        dependent_indices=dep_idx,
+        zero_indices=np.setdiff1d(np.arange(len(names)), nonzero),
+        beta=beta,
+    )
+
+
+def _qr_rank(W: np.ndarray, tolerance: float) -> int:
+    """Numerical rank from the diagonal of a column-pivoted QR (rank revealing)."""
+    _, R, _ = scipy.linalg.qr(W, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    return int(np.sum(diag > tolerance * diag[0]))
+
+
+def _greedy_independent(W: np.ndarray, order: list[int], tolerance: float) -> list[int]:
+    """Columns of W, visited in `order`, that are independent of those kept before them."""
+    basis = np.zeros((W.shape[0], 0))
+    kept = []
+    for c in order:
+        residual = W[:, c] - basis @ (basis.T @ W[:, c])
+        residual -= basis @ (basis.T @ residual)  # second Gram-Schmidt pass for accuracy
+        size = np.linalg.norm(residual)
+        if size > np.sqrt(tolerance):
+            basis = np.column_stack([basis, residual / size])
+            kept.append(c)
+    return sorted(kept)

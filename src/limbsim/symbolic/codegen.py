@@ -1,0 +1,193 @@
+"""Code generation from a :class:`Program`: vectorised NumPy functions and C compiled with the system compiler.
+
+Both take the program's input groups in order (``q``, ``qd``, ``qdd``, ``p``,
+``g`` as the program has them). The NumPy function broadcasts over leading
+axes: ``q`` of shape (N, n) gives outputs (N, *shape). The C source has one
+function per state and a ``_batch`` loop over N states (the parameters ``p``
+and gravity ``g`` shared), which :func:`compile_c` loads with ctypes.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.numpy import NumPyPrinter
+
+from ..io import atomic_path
+from .program import Program
+
+__all__ = ["python_source", "python_function", "c_source", "compile_c", "CompilerError"]
+
+#: Input groups shared by every state of a batch (not per state).
+_SHARED = ("p", "g")
+
+
+class CompilerError(RuntimeError):
+    """The system C compiler is missing or rejected the generated code."""
+
+
+class _NumPyPrinter(NumPyPrinter):
+    """Plain ``np.`` prefixes, and sign() as numpy's."""
+
+    def _module_format(self, fqn, register=True):
+        return super()._module_format(fqn, register).replace("numpy.", "np.")
+
+
+class _CPrinter(C99CodePrinter):
+    """C99, with sign(x) as a branch-free expression."""
+
+    def _print_sign(self, expr):
+        x = self._print(expr.args[0])
+        return f"(double)(({x} > 0) - ({x} < 0))"
+
+
+def python_source(program: Program) -> str:
+    """Source text of a NumPy function computing `program`.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from limbsim.symbolic.program import Program
+    >>> q1 = sp.Symbol("q1")
+    >>> prog = Program("demo", {"q": [q1]}, [], [sp.cos(q1)], (1,))
+    >>> print(python_source(prog).splitlines()[0])
+    def demo(q):
+    """
+    printer = _NumPyPrinter()
+    groups = list(program.inputs)
+    lines = [f"def {program.name}({', '.join(groups)}):",
+             f'    """{program.doc or program.name}; outputs (..., {", ".join(map(str, program.shape))})."""']
+    for group in groups:
+        lines.append(f"    {group} = np.asarray({group}, dtype=float)")
+    for group, symbols in program.inputs.items():
+        for k, sym in enumerate(symbols):
+            lines.append(f"    {sym} = {group}[..., {k}]")
+    firsts = ", ".join(f"{g}[..., 0]" for g in groups)
+    lines.append(f"    batch = np.broadcast({firsts}).shape" if len(groups) > 1 else f"    batch = {groups[0]}[..., 0].shape")
+    for sym, expr in program.assignments:
+        lines.append(f"    {sym} = {printer.doprint(expr)}")
+    size = len(program.outputs)
+    lines.append(f"    out = np.zeros(batch + ({size},))")
+    for k, expr in enumerate(program.outputs):
+        if expr != 0:
+            lines.append(f"    out[..., {k}] = {printer.doprint(expr)}")
+    lines.append(f"    return out.reshape(batch + {tuple(program.shape)!r})")
+    return "\n".join(lines) + "\n"
+
+
+def python_function(program: Program) -> Callable[..., np.ndarray]:
+    """Compile :func:`python_source` into a callable."""
+    namespace: dict = {"np": np}
+    exec(compile(python_source(program), f"<limbsim generated {program.name}>", "exec"), namespace)
+    return namespace[program.name]
+
+
+def c_source(program: Program) -> str:
+    """C99 source: ``void NAME(inputs..., double *out)`` and ``void NAME_batch(int count, ...)``.
+
+    Per-state inputs (q, qd, qdd) advance by their length in the batch loop;
+    ``p`` and ``g`` are shared. Outputs are row-major, `program.shape` per state.
+    """
+    printer = _CPrinter()
+    groups = list(program.inputs)
+    args = ", ".join(f"const double *{g}" for g in groups)
+    lines = ["#include <math.h>", "", f"/* {program.doc or program.name} */",
+             f"void {program.name}({args}, double *out) {{"]
+    for group, symbols in program.inputs.items():
+        for k, sym in enumerate(symbols):
+            lines.append(f"    const double {sym} = {group}[{k}];")
+    for sym, expr in program.assignments:
+        lines.append(f"    const double {sym} = {printer.doprint(expr)};")
+    for k, expr in enumerate(program.outputs):
+        lines.append(f"    out[{k}] = {printer.doprint(expr)};")
+    lines += ["}", ""]
+    size = len(program.outputs)
+    calls = ", ".join(g if g in _SHARED else f"{g} + k * {len(program.inputs[g])}" for g in groups)
+    lines += [f"void {program.name}_batch(int count, {args}, double *out) {{",
+              "    for (int k = 0; k < count; ++k) {",
+              f"        {program.name}({calls}, out + k * {size});",
+              "    }", "}", ""]
+    # Unused inputs are fine in C; silence nothing, the compiler warns only with -Wall.
+    return "\n".join(lines)
+
+
+def compile_c(program: Program, directory: str | Path | None = None, compiler: str = "cc",
+              flags: tuple[str, ...] = ("-O2",)) -> Callable[..., np.ndarray]:
+    """Compile :func:`c_source` into a shared library and return a batched NumPy wrapper.
+
+    Parameters
+    ----------
+    program : Program
+    directory : path, optional
+        Where the source and library go (default: a new temporary directory).
+    compiler : str
+        The C compiler command (the system ``cc``).
+    flags : tuple of str
+        Optimisation flags.
+
+    Returns
+    -------
+    callable
+        ``f(*inputs)`` with per-state inputs of shape (n,) or (N, n) and shared
+        inputs (p, g) of shape (len,); returns (*shape) or (N, *shape).
+
+    Raises
+    ------
+    CompilerError
+        If the compiler is missing or fails (its message is included).
+    """
+    directory = Path(tempfile.mkdtemp(prefix="limbsim_c_") if directory is None else directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    source = directory / f"{program.name}.c"
+    library = directory / f"lib{program.name}.so"
+    with atomic_path(source) as tmp:
+        tmp.write_text(c_source(program), encoding="utf-8")
+    with atomic_path(library) as tmp:
+        cmd = [compiler, *flags, "-shared", "-fPIC", "-o", str(tmp), str(source), "-lm"]
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True)
+        except FileNotFoundError:
+            raise CompilerError(f"C compiler {compiler!r} not found") from None
+        if done.returncode != 0:
+            raise CompilerError(f"{' '.join(cmd)} failed:\n{done.stderr}")
+    lib = ctypes.CDLL(str(library))
+    batch = getattr(lib, f"{program.name}_batch")
+    pointer = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
+    groups = list(program.inputs)
+    batch.argtypes = [ctypes.c_int] + [pointer] * (len(groups) + 1)
+    batch.restype = None
+    sizes = {g: len(program.inputs[g]) for g in groups}
+    shape = tuple(program.shape)
+
+    def call(*inputs):
+        if len(inputs) != len(groups):
+            raise ValueError(f"{program.name} takes {len(groups)} inputs ({', '.join(groups)}), got {len(inputs)}")
+        arrays, count, single = [], None, True
+        for group, value in zip(groups, inputs):
+            a = np.ascontiguousarray(value, dtype=np.float64)
+            if a.shape[-1:] != (sizes[group],) or a.ndim > (1 if group in _SHARED else 2):
+                raise ValueError(f"{group} must have shape ({sizes[group]},)"
+                                 + ("" if group in _SHARED else f" or (N, {sizes[group]})") + f", got {a.shape}")
+            if group not in _SHARED and a.ndim == 2:
+                single = False
+                if count is not None and a.shape[0] != count:
+                    raise ValueError(f"{group} has {a.shape[0]} states, other inputs {count}")
+                count = a.shape[0]
+            arrays.append(a)
+        count = 1 if count is None else count
+        arrays = [np.ascontiguousarray(np.broadcast_to(a, (count, sizes[g]))) if g not in _SHARED else a
+                  for g, a in zip(groups, arrays)]
+        out = np.empty((count,) + shape)
+        batch(count, *arrays, out)
+        return out[0] if single else out
+
+    call.library = library
+    call.__doc__ = program.doc
+    return call
