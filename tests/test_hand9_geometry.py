@@ -4,26 +4,13 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-# Seed 000 eq 1.29 and SPEC: lengths [m].
-D2, D3, D4 = 0.057, 0.039, 0.027
-R5, D6, D7, D8 = 0.021, 0.052, 0.036, 0.025
-D10, D11, D12 = 0.032, 0.039, 0.044
-X1, X2 = 0.062, 0.011
+from limbsim.reproduce.hand9_equations import LENGTHS, thumb_eq_1_28_printed
+from limbsim.reproduce.hand9_equations import fingertips as thesis_fingertips
+
 A = np.sqrt(2) / 2
 S, C = np.sin, np.cos
-
-
-def thesis_fingertips(q):
-    """Eqs 1.24, 1.26 and the corrected 2.30 (SPEC errata 1-2), written independently of the model."""
-    q1, q2, q3, q5, q6, q7, q9, q10, q11 = q
-    middle = [0.0, -S(q1) * D2 - S(q1 + q2) * D3 - S(q1 + q2 + q3) * D4,
-              C(q1) * D2 + C(q1 + q2) * D3 + C(q1 + q2 + q3) * D4]
-    index = [R5, -S(q5) * D6 - S(q5 + q6) * D7 - S(q5 + q6 + q7) * D8,
-             C(q5) * D6 + C(q5 + q6) * D7 + C(q5 + q6 + q7) * D8]
-    rho = D10 + D11 * C(q10) + D12 * C(q10 + q11)
-    u = D11 * S(q10) + D12 * S(q10 + q11)
-    thumb = [A * (u + rho * C(q9)) - X2, -rho * S(q9), A * (rho * C(q9) - u) - X1]
-    return {"middle_tip": middle, "index_tip": index, "thumb_tip": thumb}
+D2, D3, D4 = LENGTHS["D2"], LENGTHS["D3"], LENGTHS["D4"]
+X1, X2 = LENGTHS["x1"], LENGTHS["x2"]
 
 
 def test_fingertips_equal_thesis_equations_at_1000_configurations(hand9):
@@ -73,9 +60,7 @@ def test_printed_thumb_equation_has_wrong_signs(hand9):
     bad = 0
     for _ in range(50):
         q = rng.uniform(-1.5, 1.5, 9)
-        q9, q10, q11 = q[6:]
-        px_printed = (A * D12 * S(-q11 + q10) + A / 2 * D12 * C(q11 + q9 + q10) + A / 2 * D12 * C(-q11 + q9 - q10)
-                      + A * D11 * S(q10) + A / 2 * D11 * C(q9 - q10) + A / 2 * D11 * C(q9 + q10) + A * C(q9) * D10)
+        printed = thumb_eq_1_28_printed(*q[6:])
         tip = hand9.frame_pose(q, "thumb_tip")[:3, 3]
-        bad += not np.isclose(px_printed - X2, tip[0], atol=1e-9)
+        bad += not np.isclose(printed[0] - X2, tip[0], atol=1e-9)
     assert bad > 40

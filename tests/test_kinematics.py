@@ -140,3 +140,11 @@ def test_frame_poses_covers_every_frame(robot):
 def test_load_errors():
     with pytest.raises(FileNotFoundError, match="neither a shipped robot"):
         limbsim.load("no_such_robot")
+
+
+def test_printed_theta3_formula_is_wrong():
+    """Erratum 4: atan2(±√(1 − C²), C²) (as printed) is not an angle whose cosine is C; atan2(±√(1 − C²), C) is."""
+    for c in (-0.7, 0.2, 0.5, 0.9):
+        assert not np.isclose(np.cos(np.arctan2(np.sqrt(1 - c * c), c * c)), c)
+        assert np.isclose(np.cos(np.arctan2(np.sqrt(1 - c * c), c)), c)
+    assert np.sqrt(4 - 0.5**2) > 1  # the index's printed √(4 − C²) exceeds 1: no sine is that large

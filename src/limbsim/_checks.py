@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["as_vector", "as_array"]
+__all__ = ["as_vector", "as_array", "finite_sum_of_squares"]
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
@@ -34,3 +36,17 @@ def as_array(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     if not np.all(np.isfinite(x)):
         raise ValueError(f"{name} contains NaN or infinite entries")
     return x
+
+
+def finite_sum_of_squares(x) -> bool:
+    """Hot-path test: `x` is an array whose entries are all finite.
+
+    One dot product (about 0.3 µs) instead of ``np.isfinite(x).all()`` (about
+    1 µs): a NaN or inf anywhere makes the sum of squares non-finite. False for
+    anything that is not an array, and for huge finite entries whose squares
+    overflow; callers then take the slow path, :func:`as_vector`, which decides.
+    """
+    try:
+        return math.isfinite(x.dot(x))
+    except (AttributeError, TypeError, ValueError):
+        return False

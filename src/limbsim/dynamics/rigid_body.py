@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .._checks import as_array, as_vector
+from .._checks import as_array, finite_sum_of_squares
 
 __all__ = ["PointForce", "RigidBodyDynamics"]
 
@@ -47,7 +47,7 @@ class RigidBodyDynamics:
 
     def friction_torque(self, qd) -> np.ndarray:
         """Joint friction ``Fv q̇ + Fs sign(q̇)`` [N·m or N] (seed 000 eq 1.36)."""
-        qd = as_vector(qd, self.n, "qd")
+        qd = self._vector(qd, "qd")
         return self.viscous * qd + self.coulomb * np.sign(qd)
 
     def inverse_dynamics(self, q, qd, qdd, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
@@ -65,6 +65,11 @@ class RigidBodyDynamics:
         (n,) ndarray
             τ of seed 000 eq 1.36, friction and rotor inertia included.
 
+        Raises
+        ------
+        ValueError
+            Naming the argument that has the wrong shape or a NaN/inf entry.
+
         Examples
         --------
         >>> import numpy as np, limbsim
@@ -73,14 +78,20 @@ class RigidBodyDynamics:
         >>> bool(np.allclose(hand.inverse_dynamics(q, 0 * q, 0 * q), hand.gravity(q)))
         True
         """
-        q = as_vector(q, self.n, "q")
-        qd = as_vector(qd, self.n, "qd")
-        qdd = as_vector(qdd, self.n, "qdd")
+        if not f_ext:
+            # Hot path: Pinocchio checks sizes, and a NaN or inf in any input reaches τ.
+            try:
+                tau = pin.rnea(self.model, self.data, q, qd, qdd)
+            except (TypeError, ValueError):
+                tau = None
+            if tau is not None and finite_sum_of_squares(tau):
+                return tau + self.friction_torque(qd) if self._has_friction else tau.copy()
+        q, qd, qdd = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(qdd, "qdd")
         if f_ext:
             tau = pin.rnea(self.model, self.data, q, qd, qdd, self._joint_forces(q, f_ext))
         else:
             tau = pin.rnea(self.model, self.data, q, qd, qdd)
-        return tau + self.viscous * qd + self.coulomb * np.sign(qd)
+        return tau + self.friction_torque(qd)
 
     def forward_dynamics(self, q, qd, tau, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
         """Joint accelerations under torques `tau` (articulated-body algorithm, ABA).
@@ -97,35 +108,41 @@ class RigidBodyDynamics:
         -------
         (n,) ndarray
             q̈ = M⁻¹ (τ − C q̇ − g − friction + Σ J_kᵀ F_k)  (seed 000 eq 1.45).
+
+        Raises
+        ------
+        ValueError
+            Naming the argument that has the wrong shape or a NaN/inf entry.
         """
-        q = as_vector(q, self.n, "q")
-        qd = as_vector(qd, self.n, "qd")
-        tau = as_vector(tau, self.n, "tau")
-        tau_net = tau - self.viscous * qd - self.coulomb * np.sign(qd)
+        if not f_ext and not self._has_friction:
+            try:
+                qdd = pin.aba(self.model, self.data, q, qd, tau)
+            except (TypeError, ValueError):
+                qdd = None
+            if qdd is not None and finite_sum_of_squares(qdd):
+                return qdd.copy()
+        q, qd, tau = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(tau, "tau")
+        tau_net = tau - self.friction_torque(qd)
         if f_ext:
             return pin.aba(self.model, self.data, q, qd, tau_net, self._joint_forces(q, f_ext)).copy()
         return pin.aba(self.model, self.data, q, qd, tau_net).copy()
 
     def mass_matrix(self, q) -> np.ndarray:
         """Inertia matrix A(q) of seed 000 eq 1.36, rotor inertias included; (n, n), symmetric."""
-        q = as_vector(q, self.n, "q")
-        return pin.crba(self.model, self.data, q).copy()
+        return pin.crba(self.model, self.data, self._vector(q, "q")).copy()
 
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q) (seed 000 Q of eq 1.38); (n,)."""
-        q = as_vector(q, self.n, "q")
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
+        return pin.computeGeneralizedGravity(self.model, self.data, self._vector(q, "q")).copy()
 
     def nonlinear_effects(self, q, qd) -> np.ndarray:
         """``C(q, q̇) q̇ + g(q) + friction(q̇)``, so that ``τ = M q̈ + nonlinear_effects``; (n,)."""
-        q = as_vector(q, self.n, "q")
-        qd = as_vector(qd, self.n, "qd")
-        return pin.nonLinearEffects(self.model, self.data, q, qd) + self.viscous * qd + self.coulomb * np.sign(qd)
+        q, qd = self._vector(q, "q"), self._vector(qd, "qd")
+        return pin.nonLinearEffects(self.model, self.data, q, qd) + self.friction_torque(qd)
 
     def coriolis_matrix(self, q, qd) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, q̇) with Ṁ − 2C skew-symmetric; (n, n)."""
-        q = as_vector(q, self.n, "q")
-        qd = as_vector(qd, self.n, "qd")
+        q, qd = self._vector(q, "q"), self._vector(qd, "qd")
         return pin.computeCoriolisMatrix(self.model, self.data, q, qd).copy()
 
     def _joint_forces(self, q: np.ndarray, f_ext: Sequence[PointForce]) -> list:

@@ -1,0 +1,109 @@
+"""Model evaluation: limbsim's calls against raw Pinocchio and Robotics Toolbox for Python.
+
+Run: ``python benchmarks/bench_model.py`` (needs ``pip install -e '.[bench]'``).
+Writes its section of ``benchmarks/RESULTS.md``. Targets (issue 2): each limbsim
+call at most 1.5× the raw Pinocchio call on the same model; limbsim's inverse
+dynamics at least 20× faster than the Robotics Toolbox's on the exported URDF.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+import limbsim
+from limbsim.models.urdf import export_urdf
+
+from _results import per_call, write_section
+
+
+def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
+    robot = limbsim.load(name)
+    model, data = robot.model, robot.model.createData()  # the peer gets its own scratch data
+    tip = "index_tip"
+    fid = model.getFrameId(tip)
+    q = robot.random_configuration(rng)
+    qd, qdd = rng.normal(size=robot.n), rng.normal(size=robot.n)
+    tau = robot.inverse_dynamics(q, qd, qdd)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+    def raw_pose():
+        pin.forwardKinematics(model, data, q)
+        return pin.updateFramePlacement(model, data, fid).homogeneous
+
+    # Friction is zero on the shipped robots, so the raw peers compute the same quantities.
+    cases = [
+        ("frame_pose", lambda: robot.frame_pose(q, tip), raw_pose),
+        ("jacobian", lambda: robot.jacobian(q, tip), lambda: pin.computeFrameJacobian(model, data, q, fid, lwa)),
+        ("inverse_dynamics", lambda: robot.inverse_dynamics(q, qd, qdd), lambda: pin.rnea(model, data, q, qd, qdd)),
+        ("mass_matrix", lambda: robot.mass_matrix(q), lambda: pin.crba(model, data, q)),
+        ("forward_dynamics", lambda: robot.forward_dynamics(q, qd, tau), lambda: pin.aba(model, data, q, qd, tau)),
+    ]
+    rtb_robot = None
+    try:
+        import roboticstoolbox as rtb
+
+        with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rtb_robot = rtb.Robot.URDF(str(export_urdf(robot, Path(tmp) / f"{name}.urdf")))
+    except ImportError:
+        print("roboticstoolbox-python is not installed: pip install -e '.[bench]'")
+    rtb_calls = {}
+    if rtb_robot is not None:
+        # RTB orders joints as it walks the URDF tree; map ours onto its by link name.
+        jindex = {link.name: link.jindex for link in rtb_robot.links if link.isjoint}
+        perm = np.array([jindex[jn] for jn in robot.joint_names])
+        qr, qdr, qddr = (np.empty(robot.n) for _ in range(3))
+        qr[perm], qdr[perm], qddr[perm] = q, qd, qdd
+        rtb_tau = np.empty(robot.n)
+        rtb_tau[:] = rtb_robot.rne(qr, qdr, qddr)[perm]
+        # Compare the inertial terms only: RTB places gravity differently under a rotated URDF root.
+        gravity = robot.model.gravity.linear.copy()
+        robot.model.gravity.linear = np.zeros(3)
+        ours = robot.inverse_dynamics(q, qd, qdd) - robot.rotor_inertia * qdd
+        robot.model.gravity.linear = gravity
+        rtb_tau[:] = rtb_robot.rne(qr, qdr, qddr, gravity=[0, 0, 0])[perm]
+        print(f"{name}: RTB rne vs limbsim without gravity and rotor inertia: max |Δτ| = "
+              f"{np.abs(rtb_tau - ours).max():.2e} N·m (same model, so timings compare like with like)")
+        rtb_calls = {
+            "frame_pose": lambda: rtb_robot.fkine(qr, end=tip),
+            "jacobian": lambda: rtb_robot.jacob0(qr, end=tip),
+            "inverse_dynamics": lambda: rtb_robot.rne(qr, qdr, qddr),
+            "mass_matrix": lambda: rtb_robot.inertia(qr),
+            "forward_dynamics": lambda: rtb_robot.accel(qr, qdr, qr),
+        }
+    rows = []
+    for label, ours, raw in cases:
+        t_ours, t_raw = per_call(ours), per_call(raw)
+        t_rtb = per_call(rtb_calls[label], number=50, repeat=3) if label in rtb_calls else float("nan")
+        rows.append((name, label, t_ours, t_raw, t_rtb))
+        print(f"{name:6s} {label:17s} limbsim {t_ours * 1e6:8.2f} µs  raw {t_raw * 1e6:8.2f} µs  "
+              f"ratio {t_ours / t_raw:5.2f}  RTB {t_rtb * 1e6:10.1f} µs  RTB/limbsim {t_rtb / t_ours:8.1f}")
+    return rows
+
+
+def main() -> None:
+    rng = np.random.default_rng(0)
+    rows = bench_robot("hand9", rng) + bench_robot("arm15", rng)
+    lines = [
+        "## bench_model: model evaluation (`python benchmarks/bench_model.py`)",
+        "",
+        "Per call, best of 7 repeats. *raw* is the same Pinocchio algorithm called directly on the same model; "
+        "*RTB* is Robotics Toolbox for Python on the URDF exported by limbsim. Targets: limbsim/raw ≤ 1.5; "
+        "RTB/limbsim ≥ 20 for inverse dynamics.",
+        "",
+        "| robot | call | limbsim [µs] | raw Pinocchio [µs] | limbsim / raw | RTB [µs] | RTB / limbsim |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, label, t_ours, t_raw, t_rtb in rows:
+        lines.append(f"| {name} | `{label}` | {t_ours * 1e6:.2f} | {t_raw * 1e6:.2f} | {t_ours / t_raw:.2f} | "
+                     f"{t_rtb * 1e6:.1f} | {t_rtb / t_ours:.0f} |")
+    write_section("bench_model", "\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

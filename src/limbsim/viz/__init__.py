@@ -1,0 +1,1 @@
+"""Figures: matplotlib for plots and stick figures; rendering lives beside it."""

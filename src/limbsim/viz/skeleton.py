@@ -1,0 +1,76 @@
+"""Stick figures of a robot in 3D with matplotlib: a segment from every frame to its antecedent."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..io import atomic_path  # noqa: E402
+
+__all__ = ["draw_robot", "plot_poses"]
+
+_GROUP_COLOURS = {"middle": "tab:blue", "index": "tab:green", "thumb": "tab:red"}
+
+
+def _colour(name: str) -> str:
+    return next((c for prefix, c in _GROUP_COLOURS.items() if name.startswith(prefix)), "0.3")
+
+
+def draw_robot(ax, robot, q, alpha: float = 1.0, label: str | None = None) -> None:
+    """Draw `robot` at configuration `q` on a 3D axis: links as segments, joints as dots.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d.Axes3D
+    robot : limbsim.Robot
+    q : (n,) array_like
+        Joint positions [rad].
+    alpha : float
+        Opacity, to overlay several poses.
+    label : str, optional
+        Legend entry for this pose.
+    """
+    poses = robot.frame_poses(q)
+    first = True
+    for f in robot.description.frames:
+        a, b = poses[f.antecedent][:3, 3], poses[f.name][:3, 3]
+        ax.plot(*np.c_[a, b], color=_colour(f.name), lw=2.5, alpha=alpha,
+                label=label if first else None)
+        first = False
+        ax.scatter(*b, color="k" if f.is_joint else _colour(f.name), s=10 if f.is_joint else 18, alpha=alpha)
+
+
+def plot_poses(robot, configurations: Sequence, labels: Sequence[str], path: str | Path, title: str = "") -> Path:
+    """Save a PNG of `robot` at several configurations, overlaid, with equal axis scales.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    fig = plt.figure(figsize=(6.5, 6))
+    ax = fig.add_subplot(projection="3d")
+    points = []
+    for k, (q, lab) in enumerate(zip(configurations, labels)):
+        draw_robot(ax, robot, q, alpha=1.0 if k == 0 else 0.55, label=lab)
+        points += [T[:3, 3] for T in robot.frame_poses(q).values()]
+    pts = np.array(points)
+    centre, half = pts.mean(axis=0), (pts.max(axis=0) - pts.min(axis=0)).max() / 2 * 1.1
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+        setter(c - half, c + half)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(title or robot.name)
+    ax.legend(loc="upper left", fontsize=8)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return Path(path)
