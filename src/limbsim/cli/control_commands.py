@@ -1,0 +1,80 @@
+"""``limbsim track``, ``limbsim size``, ``limbsim scale``: position control, actuator sizing, scaling."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from ..control.computed_torque import LAWS
+from ..control.presets import CONTROLLERS, HOLD_TIME, MOVE_TIME, position_setup
+from ..sim import INTEGRATORS, SimulationDiverged, simulate
+from .common import console, fail, load_robot
+from .main import app
+
+
+@app.command()
+def track(
+    robot: str = typer.Argument(..., help="Shipped robot name (hand9, arm15) or a .toml file."),
+    controller: str = typer.Option("ctc", "--controller", "-c", help=f"One of {', '.join(CONTROLLERS)}."),
+    duration: float = typer.Option(MOVE_TIME + HOLD_TIME, "--duration", help="Simulated time [s]."),
+    move_time: float = typer.Option(MOVE_TIME, "--move-time", help="Time of the quintic motion to the set-points [s]."),
+    rate: float = typer.Option(1000.0, "--rate", help="Control rate with zero-order hold [Hz]; 0 = continuous."),
+    law: str = typer.Option("tracking", "--law", help=f"Computed-torque outer loop: {', '.join(LAWS)}."),
+    integrator: str = typer.Option("rk4", "--integrator", help=f"One of {', '.join(INTEGRATORS)}."),
+    out: Path = typer.Option(Path("track"), "--out", "-o", help="Directory for figures, CSV and NPZ."),
+) -> None:
+    """Track the thesis's set-points (Tables 2.1–2.2 / 3.2–3.3) and report the errors."""
+    r = load_robot(robot)
+    if controller not in CONTROLLERS:
+        fail(f"--controller: expected one of {', '.join(CONTROLLERS)}, got {controller!r}")
+    if law not in LAWS:
+        fail(f"--law: expected one of {', '.join(LAWS)}, got {law!r}")
+    if integrator not in INTEGRATORS:
+        fail(f"--integrator: expected one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    if not (np.isfinite(duration) and duration > 0):
+        fail(f"--duration: must be a positive number of seconds, got {duration}")
+    if not (np.isfinite(move_time) and 0 < move_time <= duration):
+        fail(f"--move-time: must be in (0, --duration], got {move_time}")
+    if not (np.isfinite(rate) and rate >= 0):
+        fail(f"--rate: must be >= 0 Hz (0 = continuous), got {rate}")
+    if rate == 0 and controller == "pid":
+        fail("--rate: the PID has an integrator and needs a control rate > 0")
+    tick = rate if rate > 0 else 1000.0
+    if abs(round(duration * tick) - duration * tick) > 1e-6:
+        fail(f"--duration: must be a whole number of periods of 1/{tick:g} s, got {duration}")
+    setup = position_setup(r)
+    start = np.clip(r.q_zero, r.q_min, r.q_max)
+    trajectory = setup.trajectory(start, move_time, duration - move_time)
+    ctrl = setup.controller(controller, r, law=law)
+    console.print(f"{r.name}: {controller} ({setup.source}), {duration:g} s at "
+                  f"{'continuous control' if rate == 0 else f'{rate:g} Hz'}, integrator {integrator}")
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task("simulating", total=1.0)
+        try:
+            result = simulate(r, ctrl, trajectory, duration, control_rate=rate or None, integrator=integrator,
+                              progress=lambda f: bar.update(task, completed=f))
+            diverged = None
+        except SimulationDiverged as exc:
+            result, diverged = exc.result, exc
+    out.mkdir(parents=True, exist_ok=True)
+    from ..viz.tracking import save_standard_figures  # matplotlib only when figures are drawn
+
+    files = [result.save_csv(out / "track.csv"), result.save_npz(out / "track.npz")]
+    if len(result.t) > 1:
+        files += save_standard_figures(result, out)
+    if diverged is not None:
+        fail(f"{diverged} — partial log written to {out}", code=1)
+    table = Table(title=f"{r.name}: tracking with {controller}")
+    for col in ("joint", "set-point [°]", "max |e| [rad]", "RMS e [rad]", "peak |τ| [N·m]"):
+        table.add_column(col, justify="right")
+    for j, name in enumerate(r.joint_names):
+        table.add_row(name, f"{np.degrees(result.q_ref[-1, j]):.2f}", f"{result.max_abs_error()[j]:.3e}",
+                      f"{result.rms_error()[j]:.3e}", f"{result.peak_torque()[j]:.3e}")
+    console.print(table)
+    if result.meta["limited_joints"]:
+        console.print(f"set-points limited to the joint range: {', '.join(result.meta['limited_joints'])}")
+    console.print("wrote " + ", ".join(str(f) for f in files))

@@ -1,0 +1,110 @@
+"""Standard figures of a closed-loop run: references, tracking errors per group, torques.
+
+They follow the theses' figures: the joint set-points (seed 000 Fig. 3.1, seed
+002 Fig. 3.4), the tracking error of each finger or arm segment (seed 000
+Fig. 3.2 a–c, seed 002 Figs 3.5–3.10) and the joint torques.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..io import atomic_path  # noqa: E402
+from ..sim.result import SimulationResult  # noqa: E402
+
+__all__ = ["joint_groups", "plot_references", "plot_errors", "plot_torques", "save_standard_figures"]
+
+
+def joint_groups(joint_names: list[str]) -> dict[str, list[int]]:
+    """Joints grouped by the prefix before their first underscore (a finger, an arm segment).
+
+    Examples
+    --------
+    >>> joint_groups(["middle_mcp", "middle_pip", "thumb_cmc"])
+    {'middle': [0, 1], 'thumb': [2]}
+    """
+    groups: dict[str, list[int]] = {}
+    for j, name in enumerate(joint_names):
+        groups.setdefault(name.split("_")[0], []).append(j)
+    return groups
+
+
+def _grid(count: int, title: str):
+    cols = min(3, count)
+    rows = -(-count // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False, sharex=True)
+    fig.suptitle(title)
+    for ax in axes.flat[count:]:
+        ax.set_visible(False)
+    return fig, axes.flat
+
+
+def _save(fig, path: str | Path) -> Path:
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_references(result: SimulationResult, path: str | Path) -> Path:
+    """Reference (dashed) and measured joint positions per group, in degrees; writes a PNG."""
+    groups = joint_groups(result.joint_names)
+    fig, axes = _grid(len(groups), f"{result.robot}: joint references and positions")
+    for ax, (group, joints) in zip(axes, groups.items()):
+        for j in joints:
+            line, = ax.plot(result.t, np.degrees(result.q[:, j]), label=result.joint_names[j])
+            ax.plot(result.t, np.degrees(result.q_ref[:, j]), "--", color=line.get_color(), lw=1)
+        ax.set_title(group)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("q [°]")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_errors(result: SimulationResult, path: str | Path) -> Path:
+    """Tracking error q_ref − q of every joint, one panel per group [rad]; writes a PNG."""
+    groups = joint_groups(result.joint_names)
+    fig, axes = _grid(len(groups), f"{result.robot}: tracking errors ({result.meta.get('controller', '')})")
+    err = result.error
+    for ax, (group, joints) in zip(axes, groups.items()):
+        for j in joints:
+            ax.plot(result.t, err[:, j], label=f"{result.joint_names[j]} (max {np.abs(err[:, j]).max():.2e})")
+        ax.set_title(group)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("e [rad]")
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_torques(result: SimulationResult, path: str | Path) -> Path:
+    """Controller torques per group [N·m]; writes a PNG."""
+    groups = joint_groups(result.joint_names)
+    fig, axes = _grid(len(groups), f"{result.robot}: joint torques")
+    for ax, (group, joints) in zip(axes, groups.items()):
+        for j in joints:
+            ax.plot(result.t, result.tau[:, j], label=result.joint_names[j])
+        ax.set_title(group)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("τ [N·m]")
+        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def save_standard_figures(result: SimulationResult, out_dir: str | Path, prefix: str = "") -> list[Path]:
+    """Write ``<prefix>references.png``, ``<prefix>errors.png`` and ``<prefix>torques.png`` into `out_dir`."""
+    out = Path(out_dir)
+    return [plot_references(result, out / f"{prefix}references.png"),
+            plot_errors(result, out / f"{prefix}errors.png"),
+            plot_torques(result, out / f"{prefix}torques.png")]
