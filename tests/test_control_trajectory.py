@@ -1,0 +1,60 @@
+"""Reference trajectories: boundary conditions, continuity, derivatives (finite differences)."""
+
+import numpy as np
+from hypothesis import given, settings, strategies as st
+
+from limbsim.control.trajectory import Trajectory, hold, quintic_coefficients, rest_to_rest, through_via_points
+
+finite = st.floats(-3.0, 3.0, allow_nan=False)
+
+
+@settings(max_examples=40, deadline=None)
+@given(T=st.floats(0.05, 5.0), q0=finite, q1=finite, v0=finite, v1=finite, a0=finite, a1=finite)
+def test_quintic_hits_its_boundary_conditions(T, q0, q1, v0, v1, a0, a1):
+    traj = Trajectory(np.array([0.0, T]), quintic_coefficients(T, q0, q1, v0, v1, a0, a1)[None])
+    start, end = traj.evaluate(0.0), traj.evaluate(T)
+    scale = 1 + abs(q0) + abs(q1) + abs(v0) + abs(v1) + abs(a0) + abs(a1)
+    np.testing.assert_allclose([start.q[0], start.qd[0], start.qdd[0]], [q0, v0, a0], atol=1e-12 * scale)
+    np.testing.assert_allclose([end.q[0], end.qd[0], end.qdd[0]], [q1, v1, a1], atol=1e-9 * scale / min(T, 1) ** 2)
+
+
+def test_rest_to_rest_is_the_classic_polynomial_law():
+    traj = rest_to_rest([0.2, -1.0], [1.2, 0.5], duration=2.0, start=0.5)
+    t = np.linspace(0.5, 2.5, 41)
+    s = (t - 0.5) / 2.0
+    law = 10 * s**3 - 15 * s**4 + 6 * s**5
+    expected = np.array([0.2, -1.0]) + np.outer(law, [1.0, 1.5])
+    np.testing.assert_allclose(traj.evaluate(t).q, expected, atol=1e-14)
+
+
+def test_velocity_and_acceleration_are_derivatives_of_position():
+    traj = through_via_points([0.0, 0.4, 1.0, 1.7], [[0.0, 1.0], [0.5, 0.2], [1.5, 0.2], [0.3, -0.4]])
+    t = np.linspace(0.01, 1.69, 57)
+    t = t[np.min(np.abs(t[:, None] - traj.knots[None]), axis=1) > 1e-3]  # jerk jumps at the knots
+    h = 1e-6
+    ref = traj.evaluate(t)
+    qd_fd = (traj.evaluate(t + h).q - traj.evaluate(t - h).q) / (2 * h)
+    qdd_fd = (traj.evaluate(t + h).qd - traj.evaluate(t - h).qd) / (2 * h)
+    np.testing.assert_allclose(ref.qd, qd_fd, atol=1e-6)
+    np.testing.assert_allclose(ref.qdd, qdd_fd, atol=1e-5)
+
+
+def test_via_points_are_passed_with_continuous_velocity_and_acceleration():
+    times = np.array([0.0, 0.5, 1.2, 2.0])
+    points = np.array([[0.0], [1.0], [0.4], [0.9]])
+    traj = through_via_points(times, points)
+    np.testing.assert_allclose(traj.evaluate(times).q, points, atol=1e-12)
+    eps = 1e-9
+    left, right = traj.evaluate(times[1:-1] - eps), traj.evaluate(times[1:-1] + eps)
+    np.testing.assert_allclose(left.qd, right.qd, atol=1e-6)
+    np.testing.assert_allclose(left.qdd, right.qdd, atol=1e-5)
+    np.testing.assert_allclose(traj.evaluate([0.0, 2.0]).qd, 0.0, atol=1e-12)  # at rest at both ends
+
+
+def test_holds_outside_the_knots_and_chains_with_then():
+    move = rest_to_rest([0.0], [1.0], duration=1.0)
+    traj = move.then(hold([1.0], 0.5))
+    assert traj.end == 1.5
+    late = traj.evaluate(3.0)
+    assert (late.q.tolist(), late.qd.tolist(), late.qdd.tolist()) == ([1.0], [0.0], [0.0])
+    assert traj.evaluate(-1.0).q.tolist() == [0.0]
