@@ -1,0 +1,282 @@
+"""Co-simulation: limbsim controllers drive a MuJoCo model of the robot.
+
+Seed 002 §4.3 closed the loop between Simulink (the controller) and Visual
+Nastran 4D (the plant) through the ``vNPlant`` block, with the same step in both
+(Fig. 4.10). Here the controller is any :class:`limbsim.control.base.Controller`
+(the same objects that drive the Pinocchio plant) and the plant is MuJoCo: at
+every control tick the joint state is read from ``MjData``, the controller's
+torques are written to the motors and held (zero-order hold) while MuJoCo takes
+``round(control_period / timestep)`` physics steps.
+
+:func:`consistency_model` gives the contact-free MuJoCo model used to check
+that the two engines agree (same torques → same trajectories; ``mj_inverse`` →
+the same torques as RNEA).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from ..control.base import Controller
+from ..control.trajectory import Reference
+from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record"]
+
+#: Constraints switched off for the engine-consistency checks: no contacts, no joint
+#: limits, no Coulomb friction loss (Pinocchio's ABA has none of them).
+CONSISTENCY_DISABLED = (mujoco.mjtDisableBit.mjDSBL_CONTACT | mujoco.mjtDisableBit.mjDSBL_LIMIT
+                        | mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
+
+
+def consistency_model(robot: "Robot", timestep: float = 1e-3, integrator: str = "RK4") -> mujoco.MjModel:
+    """The robot alone in MuJoCo, without contacts, limits or friction loss.
+
+    Parameters
+    ----------
+    robot : limbsim.Robot
+    timestep : float
+        [s].
+    integrator : str
+        MuJoCo integrator; RK4 makes the comparison with a tight ODE solve meaningful.
+
+    Returns
+    -------
+    mujoco.MjModel
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> plant = MujocoPlant(hand, consistency_model(hand))
+    >>> q, qd, qdd = hand.q_zero + 0.2, hand.q_zero + 0.1, hand.q_zero - 0.3
+    >>> bool(np.allclose(plant.inverse_dynamics(q, qd, qdd), hand.inverse_dynamics(q, qd, qdd), rtol=1e-9))
+    True
+    """
+    model = build_mujoco_model(robot, settings=ContactSettings(timestep=timestep, integrator=integrator))
+    model.opt.disableflags |= CONSISTENCY_DISABLED
+    return model
+
+
+class MujocoPlant:
+    """A MuJoCo model with the robot's joints, motors and fingertip sensors located in it.
+
+    Parameters
+    ----------
+    robot : limbsim.Robot
+        The robot the model was exported from (joints are found by name).
+    model : mujoco.MjModel
+        Built by :func:`limbsim.models.mjcf.build_mujoco_model` (may contain a
+        mount and objects besides the robot).
+
+    Attributes
+    ----------
+    model, data : mujoco.MjModel, mujoco.MjData
+    qpos_index, dof_index, actuator_index : (n,) int ndarrays
+        Where the robot's q, q̇ and τ live in ``qpos``, ``qvel`` and ``ctrl``.
+    """
+
+    def __init__(self, robot: "Robot", model: mujoco.MjModel):
+        self.robot = robot
+        self.model = model
+        self.data = mujoco.MjData(model)
+        try:
+            joints = [model.joint(name) for name in robot.joint_names]
+            self.actuator_index = np.array([model.actuator(name).id for name in robot.joint_names])
+        except KeyError as exc:
+            raise ValueError(f"model: it is not an export of robot {robot.name!r} ({exc})") from None
+        self.qpos_index = np.array([model.jnt_qposadr[j.id] for j in joints])
+        self.dof_index = np.array([model.jnt_dofadr[j.id] for j in joints])
+        self.tips = fingertips(robot)
+        self._touch = [model.sensor(f"touch_{tip}").adr[0] for tip in self.tips]
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def set_state(self, q, qd=None) -> None:
+        """Put the robot at joint positions `q` and velocities `qd` (default 0) and recompute."""
+        self.data.qpos[self.qpos_index] = q
+        self.data.qvel[self.dof_index] = 0.0 if qd is None else qd
+        mujoco.mj_forward(self.model, self.data)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Measured joint positions and velocities, (n,) each (copies)."""
+        return self.data.qpos[self.qpos_index].copy(), self.data.qvel[self.dof_index].copy()
+
+    def apply_torque(self, tau) -> None:
+        """Write joint torques (N·m or N) to the robot's motors; held until the next call."""
+        self.data.ctrl[self.actuator_index] = tau
+
+    def step(self, steps: int = 1) -> None:
+        """Advance the physics by `steps` time steps."""
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+
+    def touch(self) -> np.ndarray:
+        """Normal contact force summed inside each fingertip's site [N]; (number of tips,)."""
+        return self.data.sensordata[self._touch].copy()
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        """Joint torques from ``mj_inverse`` at the given state and accelerations; (n,).
+
+        The robot must be the model's only moving part (use :func:`consistency_model`).
+        """
+        if self.model.nv != self.robot.n:
+            raise ValueError("inverse_dynamics needs a model of the robot alone (consistency_model)")
+        self.data.qpos[self.qpos_index] = q
+        self.data.qvel[self.dof_index] = qd
+        self.data.qacc[self.dof_index] = qdd
+        mujoco.mj_inverse(self.model, self.data)
+        return self.data.qfrc_inverse[self.dof_index].copy()
+
+
+@dataclass
+class Record:
+    """What a co-simulation recorded, one row per control tick.
+
+    Attributes
+    ----------
+    t : (m,) ndarray
+        Times [s].
+    q, qd, tau : (m, n) ndarrays
+        Joint positions, velocities and the torques applied from that tick on.
+    q_ref : (m, n) ndarray
+        The reference positions.
+    qpos : (m, nq) ndarray
+        MuJoCo's full configuration (robot, mount, free objects), for replay.
+    touch : (m, k) ndarray
+        Fingertip touch-sensor readings [N].
+    bodies : dict of str to (m, 7) ndarray
+        Position [m] and quaternion (w, x, y, z) of each watched body.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    tau: np.ndarray
+    q_ref: np.ndarray
+    qpos: np.ndarray
+    touch: np.ndarray
+    bodies: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def save(self, path) -> None:
+        """Write the record as NPZ (keys t, q, qd, tau, q_ref, qpos, touch, body_<name>)."""
+        from ..io import atomic_path
+
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, t=self.t, q=self.q, qd=self.qd, tau=self.tau, q_ref=self.q_ref, qpos=self.qpos,
+                         touch=self.touch, **{f"body_{k}": v for k, v in self.bodies.items()})
+
+
+class CoSimulation:
+    """A limbsim controller closing the loop on a MuJoCo plant at the control rate.
+
+    Parameters
+    ----------
+    plant : MujocoPlant
+    controller : limbsim.control.base.Controller
+        Any joint-space controller (computed torque, PID, PD + gravity).
+    reference : callable(t) -> Reference
+        The joint reference, e.g. ``Trajectory.evaluate``.
+    control_period : float
+        [s]; rounded to a whole number of physics steps (>= 1).
+    mount_reference : callable(t) -> (k,) ndarray, optional
+        Set-points of the mount's position servos (the scene's "arm").
+    watch : sequence of str
+        Bodies whose poses are recorded (the grasped object).
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> from limbsim.control.pd_gravity import PDGravity
+    >>> from limbsim.control.trajectory import hold
+    >>> hand = limbsim.load("hand9")
+    >>> plant = MujocoPlant(hand, consistency_model(hand))
+    >>> q0 = hand.q_zero + 0.3
+    >>> plant.set_state(q0)
+    >>> sim = CoSimulation(plant, PDGravity(hand, kp=0.01, kv=1e-4), hold(q0, 1.0).evaluate, 1e-3)
+    >>> rec = sim.run(0.2)
+    >>> rec.q.shape, bool(abs(rec.q - q0).max() < 1e-6)
+    ((201, 9), True)
+    """
+
+    def __init__(self, plant: MujocoPlant, controller: Controller, reference: Callable[[float], Reference],
+                 control_period: float, mount_reference: Callable[[float], np.ndarray] | None = None,
+                 watch: Sequence[str] = ()):
+        if controller.n != plant.robot.n:
+            raise ValueError(f"controller: drives {controller.n} joints, the robot has {plant.robot.n}")
+        if not control_period > 0:
+            raise ValueError(f"control_period must be > 0 s, got {control_period}")
+        self.plant = plant
+        self.controller = controller
+        self.reference = reference
+        self.substeps = max(1, int(round(control_period / plant.model.opt.timestep)))
+        self.control_period = self.substeps * plant.model.opt.timestep
+        self.mount_reference = mount_reference
+        model = plant.model
+        self._mount_actuators = np.array([i for i in range(model.nu) if model.actuator(i).name.startswith("mount_")],
+                                         dtype=int)
+        try:
+            self._watch = {name: model.body(name).id for name in watch}
+        except KeyError as exc:
+            raise ValueError(f"watch: no body {exc} in the model") from None
+
+    def run(self, duration: float, progress: Callable[[float], None] | None = None) -> Record:
+        """Simulate `duration` seconds from the plant's current state.
+
+        Parameters
+        ----------
+        duration : float
+            [s] > 0.
+        progress : callable(fraction), optional
+            Called about a hundred times with the fraction done.
+
+        Returns
+        -------
+        Record
+            Rows at every control tick, the first at the start state.
+        """
+        if not duration > 0:
+            raise ValueError(f"duration must be > 0 s, got {duration}")
+        plant, data = self.plant, self.plant.data
+        ticks = int(round(duration / self.control_period))
+        n = plant.robot.n
+        rec = {k: np.empty((ticks + 1, n)) for k in ("q", "qd", "tau", "q_ref")}
+        t_rec = np.empty(ticks + 1)
+        qpos = np.empty((ticks + 1, plant.model.nq))
+        touch = np.empty((ticks + 1, len(plant.tips)))
+        bodies = {name: np.empty((ticks + 1, 7)) for name in self._watch}
+        self.controller.reset()
+        every = max(1, ticks // 100)
+        for k in range(ticks + 1):
+            t = data.time
+            q, qd = plant.state()
+            ref = self.reference(t)
+            tau = self.controller.torque(t, q, qd, ref)
+            t_rec[k] = t
+            rec["q"][k], rec["qd"][k], rec["tau"][k], rec["q_ref"][k] = q, qd, tau, ref.q
+            qpos[k] = data.qpos
+            touch[k] = plant.touch()
+            for name, bid in self._watch.items():
+                bodies[name][k, :3] = data.xpos[bid]
+                bodies[name][k, 3:] = data.xquat[bid]
+            if k == ticks:
+                break
+            plant.apply_torque(tau)
+            if self.mount_reference is not None:
+                data.ctrl[self._mount_actuators] = self.mount_reference(t)
+            plant.step(self.substeps)
+            if progress is not None and k % every == 0:
+                progress(k / ticks)
+        if progress is not None:
+            progress(1.0)
+        return Record(t=t_rec, qpos=qpos, touch=touch, bodies=bodies, **rec)

@@ -1,0 +1,235 @@
+"""Headless rendering of MuJoCo scenes to PNG stills, MP4 and GIF (seed 002 §4.4, "Creando una animación").
+
+Seed 002 exported its Visual Nastran 4D scenes as videos (Figs 4.11–4.14). Here
+frames are rendered offscreen with MuJoCo's OpenGL renderer and written with
+imageio (MP4 through the ``imageio-ffmpeg`` plugin, whose wheel ships an
+ffmpeg binary; GIF with imageio's own writer).
+
+OpenGL backend: EGL first (Mesa's llvmpipe works without a GPU), OSMesa as the
+fallback; ``MUJOCO_GL=egl`` or ``MUJOCO_GL=osmesa`` forces one. A backend is
+probed once in a subprocess, because PyOpenGL binds to one platform per
+process and a failed EGL import would block the fallback. On Debian the
+packages are ``libegl1 libegl-mesa0 libgl1-mesa-dri`` (EGL) and ``libosmesa6``
+(OSMesa).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from ..io import atomic_path
+
+__all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "save_png"]
+
+#: Camera presets: azimuth and elevation [deg] around the scene's look-at point.
+CAMERAS = {
+    "front": dict(azimuth=-90.0, elevation=-15.0),
+    "side": dict(azimuth=0.0, elevation=-15.0),
+    "top": dict(azimuth=-90.0, elevation=-89.0),
+    "iso": dict(azimuth=-135.0, elevation=-25.0),
+}
+
+_PROBE = "import mujoco.{0} as b; c = b.GLContext(8, 8); c.make_current(); c.free()"
+
+
+@functools.cache
+def gl_backend() -> str:
+    """The offscreen OpenGL backend of this machine: ``"egl"`` or ``"osmesa"``.
+
+    Raises
+    ------
+    RuntimeError
+        When neither works, naming the Debian packages to install.
+    """
+    forced = os.environ.get("MUJOCO_GL", "").lower()
+    candidates = [forced] if forced in ("egl", "osmesa") else ["egl", "osmesa"]
+    for name in candidates:
+        probe = subprocess.run([sys.executable, "-c", _PROBE.format(name)], capture_output=True, timeout=120,
+                               env={**os.environ, "MUJOCO_GL": name, "PYOPENGL_PLATFORM": name})
+        if probe.returncode == 0:
+            return name
+    raise RuntimeError("no offscreen OpenGL backend works (tried " + ", ".join(candidates) + "): install "
+                       "libegl1 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 (OSMesa)")
+
+
+class OffscreenRenderer:
+    """Renders a MuJoCo model's state into RGB arrays.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    width, height : int
+        Image size [px]; at most the model's ``visual/global`` offscreen size.
+    camera : str
+        A preset of :data:`CAMERAS`.
+    lookat : (3,) array_like, optional
+        Point the camera aims at [m]; default the model's centre.
+    distance : float, optional
+        Camera distance [m]; default 1.5 times the model's extent.
+    contact_forces : bool
+        Draw contact forces as arrows.
+
+    Examples
+    --------
+    >>> import mujoco
+    >>> m = mujoco.MjModel.from_xml_string("<mujoco><worldbody><light pos='0 0 1'/>"
+    ...                                    "<geom type='sphere' size='.1'/></worldbody></mujoco>")
+    >>> d = mujoco.MjData(m); mujoco.mj_forward(m, d)
+    >>> with OffscreenRenderer(m, 64, 48) as r:
+    ...     image = r.render(d)
+    >>> image.shape, image.dtype.name, bool(image.max() > 0)
+    ((48, 64, 3), 'uint8', True)
+    """
+
+    def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, camera: str = "iso",
+                 lookat: Sequence[float] | None = None, distance: float | None = None,
+                 contact_forces: bool = False):
+        if camera not in CAMERAS:
+            raise ValueError(f"camera must be one of {', '.join(CAMERAS)}, got {camera!r}")
+        if not (0 < width <= model.vis.global_.offwidth and 0 < height <= model.vis.global_.offheight):
+            raise ValueError(f"width, height must be within the model's offscreen buffer "
+                             f"{model.vis.global_.offwidth}x{model.vis.global_.offheight}, got {width}x{height}")
+        backend = gl_backend()
+        os.environ.setdefault("PYOPENGL_PLATFORM", backend)
+        self._gl = importlib.import_module(f"mujoco.{backend}").GLContext(width, height)
+        self._gl.make_current()
+        self.model = model
+        self.width, self.height = width, height
+        self.scene = mujoco.MjvScene(model, maxgeom=4000)
+        self.option = mujoco.MjvOption()
+        self.option.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE] = contact_forces
+        self.camera = mujoco.MjvCamera()
+        self.camera.lookat[:] = model.stat.center if lookat is None else lookat
+        self.camera.distance = 1.5 * model.stat.extent if distance is None else distance
+        self.camera.azimuth = CAMERAS[camera]["azimuth"]
+        self.camera.elevation = CAMERAS[camera]["elevation"]
+        self.context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.context)
+        self._viewport = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.empty((height, width, 3), dtype=np.uint8)
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        """The scene at `data`'s state as a new (height, width, 3) uint8 image."""
+        self._gl.make_current()
+        mujoco.mjv_updateScene(self.model, data, self.option, None, self.camera, mujoco.mjtCatBit.mjCAT_ALL,
+                               self.scene)
+        mujoco.mjr_render(self._viewport, self.scene, self.context)
+        mujoco.mjr_readPixels(self._rgb, None, self._viewport, self.context)
+        return np.flipud(self._rgb).copy()
+
+    def close(self) -> None:
+        """Release the OpenGL context (explicitly: PyOpenGL cannot at interpreter exit)."""
+        if self._gl is not None:
+            self.context.free()
+            self._gl.free()
+            self._gl = None
+
+    def __enter__(self) -> "OffscreenRenderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def render_states(renderer: OffscreenRenderer, qpos: np.ndarray, times: np.ndarray, fps: float,
+                  progress: Callable[[float], None] | None = None):
+    """Yield one image per video frame of a recorded motion.
+
+    Parameters
+    ----------
+    renderer : OffscreenRenderer
+    qpos : (m, nq) ndarray
+        Full MuJoCo configurations at `times`.
+    times : (m,) ndarray
+        Increasing sample times [s].
+    fps : float
+        Frames per second; each frame shows the latest sample at or before its time.
+    progress : callable(fraction), optional
+
+    Yields
+    ------
+    (height, width, 3) uint8 ndarray
+    """
+    if qpos.ndim != 2 or qpos.shape[1] != renderer.model.nq or len(times) != len(qpos):
+        raise ValueError(f"qpos must be (m, {renderer.model.nq}) with one row per time, got {qpos.shape}")
+    data = mujoco.MjData(renderer.model)
+    frames = frame_times(times, fps)
+    rows = np.searchsorted(times, frames + 1e-12, side="right") - 1
+    for k, row in enumerate(rows):
+        data.qpos[:] = qpos[max(row, 0)]
+        mujoco.mj_forward(renderer.model, data)
+        yield renderer.render(data)
+        if progress is not None:
+            progress((k + 1) / len(rows))
+
+
+def frame_times(times: np.ndarray, fps: float) -> np.ndarray:
+    """Times of the video frames covering `times` at `fps` [s].
+
+    Examples
+    --------
+    >>> frame_times(np.array([0.0, 1.0]), 4).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    """
+    if not fps > 0:
+        raise ValueError(f"fps must be > 0, got {fps}")
+    count = int(np.floor((times[-1] - times[0]) * fps + 1e-9)) + 1
+    return times[0] + np.arange(count) / fps
+
+
+def write_video(path: str | Path, frames, fps: float) -> int:
+    """Write images to an MP4 (H.264) or GIF file, atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Ending in ``.mp4`` or ``.gif``.
+    frames : iterable of (h, w, 3) uint8 ndarrays
+    fps : float
+
+    Returns
+    -------
+    int
+        Number of frames written.
+
+    Raises
+    ------
+    ValueError
+        If the suffix is neither .mp4 nor .gif.
+    """
+    import imageio.v2 as imageio
+
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".mp4", ".gif"):
+        raise ValueError(f"path must end in .mp4 or .gif, got {path.name!r}")
+    count = 0
+    with atomic_path(path) as tmp:
+        if suffix == ".mp4":
+            writer = imageio.get_writer(tmp, format="FFMPEG", fps=fps, codec="libx264", quality=7,
+                                        pixelformat="yuv420p", macro_block_size=16)
+        else:
+            writer = imageio.get_writer(tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+        with writer:
+            for frame in frames:
+                writer.append_data(frame)
+                count += 1
+    return count
+
+
+def save_png(path: str | Path, image: np.ndarray) -> Path:
+    """Write one image as PNG, atomically."""
+    import imageio.v2 as imageio
+
+    with atomic_path(path) as tmp:
+        imageio.imwrite(tmp, image, format="PNG")
+    return Path(path)
