@@ -1,0 +1,127 @@
+"""From decoded intent to hand motion: selection events → joint reference for the position controller.
+
+The CDMIT trainer maps each of the four bands to a grip that the simulated
+hand then performs (seed 001, introduction); the thesis names fine tip, hook
+and thick tip among the CDMIT hand's grips. hand9 has no hook, so the bands map
+to the grips of :mod:`limbsim.control.grips`, from the lowest activation (the
+finest grip) to the highest (the power grasp, seed 000 Table 2.1):
+
+    band 1 → tip_pinch, band 2 → tripod, band 3 → lateral, band 4 → power
+
+A selection starts a quintic rest-to-rest motion (seed 000's polynomial
+set-points) from the current posture to the grip's set-points; a release
+returns to ``open``. The resulting :class:`~limbsim.control.trajectory.Trajectory`
+drives any position controller through :func:`limbsim.sim.simulate`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..control.grips import grip_setpoint
+from ..control.trajectory import Trajectory, hold, rest_to_rest
+from .level import IntentEvent
+
+__all__ = ["BAND_GRIPS", "grip_reference", "motion_onsets"]
+
+BAND_GRIPS = ("tip_pinch", "tripod", "lateral", "power")
+#: Joint movement that counts as motion onset [rad] (1°).
+MOTION_THRESHOLD = np.radians(1.0)
+
+
+def grip_reference(events: list[IntentEvent], joint_names, duration: float, move_time: float = 0.5,
+                   band_grips: tuple[str, ...] = BAND_GRIPS) -> Trajectory:
+    """Joint reference that performs the selected grips and releases, from t = 0 to `duration`.
+
+    Parameters
+    ----------
+    events : list of IntentEvent
+        Decoder output in time order.
+    joint_names : sequence of str
+        The robot's joint order (hand9).
+    duration : float
+        End of the reference [s]; events after it are ignored.
+    move_time : float
+        Duration of each grip motion [s].
+    band_grips : tuple of str
+        Grip name of band 1, 2, ….
+
+    Returns
+    -------
+    Trajectory
+        Starts open; a motion starts at each event (or when the previous motion
+        ends, if that is later).
+
+    Raises
+    ------
+    ValueError
+        If an event's band has no grip, or `duration`/`move_time` is not positive.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> ref = grip_reference([IntentEvent(1.0, "select", 4)], hand.joint_names, 2.0)
+    >>> np.degrees(ref.evaluate(1.9).q[:3]).round(6).tolist()
+    [86.0, 74.0, 57.0]
+    """
+    if not (duration > 0 and move_time > 0):
+        raise ValueError(f"duration and move_time must be positive, got {duration} and {move_time}")
+    current = grip_setpoint("open", joint_names)
+    pieces: list[Trajectory] = []
+    clock = 0.0
+    for event in events:
+        if event.time_s >= duration:
+            break
+        if not 1 <= event.band <= len(band_grips):
+            raise ValueError(f"event band {event.band} has no grip in band_grips {band_grips}")
+        target = grip_setpoint(band_grips[event.band - 1] if event.kind == "select" else "open", joint_names)
+        start = max(event.time_s, clock)
+        if start > clock:
+            pieces.append(hold(current, start - clock))
+        pieces.append(rest_to_rest(current, target, move_time))
+        current, clock = target, start + move_time
+    if clock < duration or not pieces:
+        pieces.append(hold(current, max(duration - clock, 1e-9)))
+    reference = pieces[0]
+    for piece in pieces[1:]:
+        reference = reference.then(piece)
+    return reference
+
+
+def motion_onsets(t, q, events: list[IntentEvent], threshold: float = MOTION_THRESHOLD) -> list[float]:
+    """Time at which the hand starts to move after each event, NaN if it does not.
+
+    Parameters
+    ----------
+    t : (m,) array_like
+        Sample times [s].
+    q : (m, n) array_like
+        Joint positions [rad].
+    events : list of IntentEvent
+    threshold : float
+        A joint must have moved this far from its position at the event [rad].
+
+    Returns
+    -------
+    list of float
+        One onset time [s] per event.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 1, 101)
+    >>> q = np.clip(t - 0.5, 0, None)[:, None]          # starts moving at 0.5 s
+    >>> motion_onsets(t, q, [IntentEvent(0.4, "select", 1)], threshold=0.0495)
+    [0.55]
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    onsets = []
+    for event in events:
+        k0 = int(np.searchsorted(t, event.time_s))
+        if k0 >= t.size:
+            onsets.append(float("nan"))
+            continue
+        moved = np.flatnonzero(np.max(np.abs(q[k0:] - q[k0]), axis=1) > threshold)
+        onsets.append(float(t[k0 + moved[0]]) if moved.size else float("nan"))
+    return onsets

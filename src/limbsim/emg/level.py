@@ -1,0 +1,255 @@
+"""Level-based grip selection: the CDMIT myoelectric trainer's four bands with dwell (seed 001, introduction).
+
+The trainer records the user's minimum and maximum activation, "divide dicho
+rango en cuatro secciones, donde cada uno corresponde a una prensión", and a
+grip is chosen by raising the signal into its band and holding it there "durante
+un lapso previamente definido" (the dwell, adjustable per user). The hand then
+performs the grip; before another one, the grip must be released, which the
+user does by exceeding the maximum threshold twice ("superar el umbral máximo
+dos veces para regresar a la posición de reposo").
+
+Here the normalised level (0 rest … 1 MVC, :class:`~limbsim.emg.calibration.Calibration`)
+is divided into a rest band below ``rest_threshold``, ``n_bands`` equal grip
+bands up to ``max_threshold``, and the release zone above it. Two additions the
+thesis leaves unspecified, chosen for robustness and recorded in docs/emg.md:
+
+* hysteresis: the band changes only when the level is ``hysteresis`` inside the
+  new band, so noise on an edge does not restart the dwell;
+* an excursion for the release ends only when the level is back below the
+  maximum threshold, so noise at the peak of one excursion does not count twice;
+* after a release the level must come back to rest before the next dwell
+  counts, so relaxing through the bands does not select a grip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["LevelConfig", "IntentEvent", "LevelDecoder", "LevelDecoding", "decode_levels"]
+
+IDLE, HOLDING, WAIT_REST = "idle", "holding", "wait_rest"
+
+
+@dataclass(frozen=True)
+class LevelConfig:
+    """Bands, hysteresis, dwell and release gesture of the level decoder.
+
+    Attributes
+    ----------
+    n_bands : int
+        Grip bands between the rest and the maximum threshold (4 in the thesis).
+    rest_threshold, max_threshold : float
+        Normalised levels bounding the grip bands, 0 ≤ rest < max ≤ 1.
+    hysteresis : float
+        How far inside a new band the level must be before the band changes.
+    dwell_s : float
+        Time the level must stay in a band to select its grip [s].
+    release_threshold : float
+        Level the release excursions must exceed, ``max_threshold`` ≤ it ≤ 1. The
+        thesis uses the maximum threshold itself; a margin above the top band keeps
+        noise on a held top-band level from releasing the grip.
+    release_crossings : int
+        Excursions above ``release_threshold`` that release a held grip (2 in the thesis).
+    release_window_s : float
+        The excursions must all start within this time [s].
+
+    Examples
+    --------
+    >>> LevelConfig().edges.round(4).tolist()
+    [0.1, 0.2875, 0.475, 0.6625, 0.85]
+    >>> LevelConfig().band_centre(3)
+    0.56875
+    """
+
+    n_bands: int = 4
+    rest_threshold: float = 0.10
+    max_threshold: float = 0.85
+    hysteresis: float = 0.02
+    dwell_s: float = 0.5
+    release_threshold: float = 0.90
+    release_crossings: int = 2
+    release_window_s: float = 2.0
+
+    def __post_init__(self):
+        if int(self.n_bands) < 1:
+            raise ValueError(f"n_bands must be at least 1, got {self.n_bands}")
+        if not 0 <= self.rest_threshold < self.max_threshold <= 1:
+            raise ValueError("rest_threshold and max_threshold must satisfy 0 <= rest < max <= 1, got "
+                             f"{self.rest_threshold} and {self.max_threshold}")
+        if not self.max_threshold <= self.release_threshold <= 1:
+            raise ValueError(f"release_threshold must lie in [max_threshold, 1] = [{self.max_threshold}, 1], "
+                             f"got {self.release_threshold}")
+        width = (self.max_threshold - self.rest_threshold) / self.n_bands
+        if not 0 <= self.hysteresis < width / 2:
+            raise ValueError(f"hysteresis must lie in [0, band width/2 = {width / 2:g}), got {self.hysteresis}")
+        if not self.dwell_s > 0:
+            raise ValueError(f"dwell_s must be positive, got {self.dwell_s}")
+        if int(self.release_crossings) < 1:
+            raise ValueError(f"release_crossings must be at least 1, got {self.release_crossings}")
+        if not self.release_window_s > 0:
+            raise ValueError(f"release_window_s must be positive, got {self.release_window_s}")
+
+    @property
+    def edges(self) -> np.ndarray:
+        """Band edges, (n_bands + 1,): rest threshold, inner edges, max threshold."""
+        return np.linspace(self.rest_threshold, self.max_threshold, self.n_bands + 1)
+
+    def band_centre(self, band: int) -> float:
+        """Centre level of grip band 1 … n_bands."""
+        if not 1 <= band <= self.n_bands:
+            raise ValueError(f"band must be in 1..{self.n_bands}, got {band}")
+        e = self.edges
+        return float((e[band - 1] + e[band]) / 2)
+
+
+@dataclass(frozen=True)
+class IntentEvent:
+    """A decoded intent.
+
+    Attributes
+    ----------
+    time_s : float
+        When the decoder decided [s].
+    kind : {"select", "release", "switch"}
+        "switch" comes from the two-site decoder (band = the new grip).
+    band : int
+        The selected band (1 … n_bands); for a release, the band released.
+    """
+
+    time_s: float
+    kind: str
+    band: int
+
+
+@dataclass
+class LevelDecoding:
+    """Per-sample output of the level decoder.
+
+    Attributes
+    ----------
+    band : (n,) int ndarray
+        Band after hysteresis: 0 rest, 1 … n_bands, n_bands + 1 above the maximum
+        threshold, n_bands + 2 above the release threshold.
+    held : (n,) int ndarray
+        The grip band held (0 when none).
+    events : list of IntentEvent
+    """
+
+    band: np.ndarray
+    held: np.ndarray
+    events: list[IntentEvent] = field(default_factory=list)
+
+
+class LevelDecoder:
+    """Streaming level decoder: feed blocks of normalised level, get bands and events.
+
+    Parameters
+    ----------
+    config : LevelConfig
+    sample_rate : float
+        Rate of the level signal [Hz].
+    start_time : float
+        Time of the first sample fed [s].
+
+    Examples
+    --------
+    >>> fs = 100.0
+    >>> level = np.r_[np.zeros(50), np.full(100, 0.6), np.zeros(50)]   # band 3 for 1 s
+    >>> decoding = LevelDecoder(LevelConfig(dwell_s=0.5), fs).update(level)
+    >>> decoding.events
+    [IntentEvent(time_s=0.99, kind='select', band=3)]
+    """
+
+    def __init__(self, config: LevelConfig, sample_rate: float, start_time: float = 0.0):
+        if not sample_rate > 0:
+            raise ValueError(f"sample_rate must be positive, got {sample_rate}")
+        self.config = config
+        self.sample_rate = float(sample_rate)
+        self._dwell_samples = max(1, int(round(config.dwell_s * sample_rate)))
+        self._window_samples = int(round(config.release_window_s * sample_rate))
+        self._thresholds = np.r_[config.edges, config.release_threshold]
+        self._lower = np.r_[-np.inf, self._thresholds]   # lower edge of band 0 … n+2
+        self._upper = np.r_[self._thresholds, np.inf]
+        self._index = int(round(start_time * sample_rate))
+        self.band = 0
+        self.mode = IDLE
+        self.held = 0
+        self._in_band = 0
+        self._crossings: list[int] = []
+        self._excursion = False  # above the release threshold, not yet back below the maximum threshold
+
+    def _plain_band(self, level: float) -> int:
+        return int(np.searchsorted(self._thresholds, level, side="right"))
+
+    def _step(self, level: float, events: list[IntentEvent]) -> None:
+        cfg, h = self.config, self.config.hysteresis
+        candidate = self._plain_band(level)
+        previous = self.band
+        if candidate > previous and level >= self._lower[candidate] + h:
+            self.band = candidate
+        elif candidate < previous and level < self._upper[candidate] - h:
+            self.band = candidate
+        self._in_band = self._in_band + 1 if self.band == previous else 1
+        top = cfg.n_bands + 2
+        if self.mode == IDLE and 1 <= self.band <= cfg.n_bands and self._in_band == self._dwell_samples:
+            self.mode, self.held = HOLDING, self.band
+            events.append(IntentEvent(self._index / self.sample_rate, "select", self.band))
+        elif self.mode == HOLDING and self.band == top and not self._excursion:
+            self._excursion = True
+            self._crossings = [i for i in self._crossings if self._index - i <= self._window_samples]
+            self._crossings.append(self._index)
+            if len(self._crossings) >= cfg.release_crossings:
+                events.append(IntentEvent(self._index / self.sample_rate, "release", self.held))
+                self.mode, self.held, self._crossings = WAIT_REST, 0, []
+        elif self.mode == WAIT_REST and self.band == 0:
+            self.mode = IDLE
+        if self.band <= cfg.n_bands:
+            self._excursion = False
+
+    def update(self, levels) -> LevelDecoding:
+        """Decode the next block of levels.
+
+        Parameters
+        ----------
+        levels : (m,) array_like
+            Normalised activation, one channel.
+
+        Returns
+        -------
+        LevelDecoding
+            Bands and held grip of these m samples, and the events they raised.
+        """
+        x = np.asarray(levels, dtype=float)
+        if x.ndim != 1 or not np.all(np.isfinite(x)):
+            raise ValueError(f"levels must be a finite (m,) array, got shape {x.shape}")
+        band = np.empty(x.size, dtype=int)
+        held = np.empty(x.size, dtype=int)
+        events: list[IntentEvent] = []
+        for i, value in enumerate(x):
+            self._step(float(value), events)
+            band[i], held[i] = self.band, self.held
+            self._index += 1
+        return LevelDecoding(band, held, events)
+
+
+def decode_levels(levels, sample_rate: float, config: LevelConfig | None = None,
+                  start_time: float = 0.0) -> LevelDecoding:
+    """Decode a whole level signal (offline form of :class:`LevelDecoder`).
+
+    Parameters
+    ----------
+    levels : (n,) array_like
+        Normalised activation.
+    sample_rate : float
+        [Hz]
+    config : LevelConfig, optional
+    start_time : float
+        Time of the first sample [s].
+
+    Returns
+    -------
+    LevelDecoding
+    """
+    return LevelDecoder(config or LevelConfig(), sample_rate, start_time).update(levels)

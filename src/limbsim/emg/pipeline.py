@@ -1,0 +1,97 @@
+"""Recording → envelope → calibration → normalised level → level decoder, in one call."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .calibration import Calibration
+from .filters import ChainConfig, envelope_offline
+from .level import LevelConfig, LevelDecoding, decode_levels
+from .recording import Recording, RecordingError
+
+__all__ = ["LevelRun", "run_level_decoder"]
+
+
+@dataclass
+class LevelRun:
+    """Everything the level pipeline computed for one recording.
+
+    Attributes
+    ----------
+    envelope : (n, c) ndarray
+        Envelope of every channel, over the whole recording.
+    calibration : Calibration
+    level : (n,) ndarray
+        Normalised level of the decoded channel, over the whole recording.
+    decode_start_s : float
+        Where decoding began (after the calibration) [s].
+    decoding : LevelDecoding
+        Bands, held grip and events from `decode_start_s` on.
+    channel : int
+    """
+
+    envelope: np.ndarray
+    calibration: Calibration
+    level: np.ndarray
+    decode_start_s: float
+    decoding: LevelDecoding
+    channel: int
+
+
+def run_level_decoder(recording: Recording, chain: ChainConfig | None = None, levels: LevelConfig | None = None,
+                      rest_s=None, mvc_s=None, decode_start_s: float | None = None, channel: int = 0) -> LevelRun:
+    """Run the level pipeline on a recording.
+
+    Parameters
+    ----------
+    recording : Recording
+    chain : ChainConfig, optional
+        Default: the standard chain at the recording's rate.
+    levels : LevelConfig, optional
+    rest_s, mvc_s : (float, float), optional
+        Calibration windows [s]; default the recording's ``rest_s``/``mvc_s`` metadata.
+    decode_start_s : float, optional
+        Default the ``decode_start_s`` metadata, else the end of the later calibration window.
+    channel : int
+        The channel decoded.
+
+    Returns
+    -------
+    LevelRun
+
+    Raises
+    ------
+    RecordingError
+        If a calibration window is neither given nor in the recording's metadata.
+    ValueError
+        For windows outside the recording or a bad channel index.
+
+    Examples
+    --------
+    >>> from limbsim.emg.synthetic import level_session
+    >>> run = run_level_decoder(level_session([3], seed=2).recording)
+    >>> [(e.kind, e.band) for e in run.decoding.events]
+    [('select', 3), ('release', 3)]
+    """
+    if not 0 <= channel < recording.samples.shape[1]:
+        raise ValueError(f"channel must be in 0..{recording.samples.shape[1] - 1}, got {channel}")
+    chain = chain or ChainConfig(sample_rate=recording.sample_rate)
+    rest_s = rest_s or recording.window("rest_s")
+    mvc_s = mvc_s or recording.window("mvc_s")
+    for name, window in (("rest_s", rest_s), ("mvc_s", mvc_s)):
+        if window is None:
+            raise RecordingError(f"{recording.source}: no {name} calibration window; give it (start, stop in s) "
+                                 f"or add a '# {name} = start, stop' header line")
+    if decode_start_s is None:
+        decode_start_s = float(recording.metadata.get("decode_start_s", max(rest_s[1], mvc_s[1])))
+    envelope = envelope_offline(recording.samples, chain)
+    calibration = Calibration.from_segments(envelope, recording.sample_rate, rest_s, mvc_s)
+    level = calibration.normalise(envelope)[:, channel]
+    start = int(round(decode_start_s * recording.sample_rate))
+    if not 0 <= start < recording.n_samples:
+        raise ValueError(f"decode_start_s = {decode_start_s:g} s lies outside the recording "
+                         f"(0, {recording.duration:g}) s")
+    decoding = decode_levels(level[start:], recording.sample_rate, levels, start_time=start / recording.sample_rate)
+    return LevelRun(envelope, calibration, level, start / recording.sample_rate, decoding, channel)
