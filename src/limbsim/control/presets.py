@@ -44,7 +44,10 @@ _HAND9 = {  # joint: (set-point [deg], Kp, Kv) — seed 000 Tables 2.1 and 2.2
     "index_mcp": (86, 1.6e6, 2e3), "index_pip": (74, 1.2e6, 2e3), "index_dip": (57, 1.2e5, 2e3),
     "thumb_cmc": (86, 0.8e6, 2e3), "thumb_mcp": (74, 1.0e6, 2e3), "thumb_ip": (57, 1.0e5, 2e3),
 }
-_ARM15_ORDER = [  # (set-point [rad], Kp, Kv) in joint order — seed 002 Tables 3.2 and 3.3
+_ARM15_JOINTS = ["shoulder_flexion", "shoulder_abduction", "elbow_flexion", "forearm_pronation", "wrist_flexion",
+                 "wrist_deviation", "middle_mcp", "middle_pip", "middle_dip", "index_mcp", "index_pip", "index_dip",
+                 "thumb_cmc", "thumb_mcp", "thumb_ip"]
+_ARM15_ORDER = [  # (set-point [rad], Kp, Kv) for _ARM15_JOINTS — seed 002 Tables 3.2 and 3.3
     (1.2, 1.4e6, 1980), (0.74, 7.0e5, 1900), (1.2, 7.6e5, 1000),          # shoulder flex., abd., elbow
     (1.2, 8.6e5, 1000), (0.74, 8.6e5, 1800), (0.087, 7.6e5, 1800),       # pronation, wrist flex., dev.
     (1.2, 2.0e6, 1900), (1.2, 3.0e6, 1980), (1.2, 3.0e6, 1980),          # middle MCP, PIP, DIP
@@ -114,7 +117,7 @@ def position_setup(robot: Robot) -> PositionSetup:
         goal = np.radians([r[0] for r in rows])
         return PositionSetup(np.array([r[1] for r in rows], float), np.array([r[2] for r in rows], float), goal,
                              "seed 000 Tables 2.1 (set-points) and 2.2 (gains)")
-    if robot.name == "arm15" and robot.n == len(_ARM15_ORDER):
+    if robot.name == "arm15" and robot.joint_names == _ARM15_JOINTS:
         rows = np.array(_ARM15_ORDER, float)
         return PositionSetup(rows[:, 1].copy(), rows[:, 2].copy(), rows[:, 0].copy(),
                              "seed 002 Tables 3.2 (arm) and 3.3 (fingers)")

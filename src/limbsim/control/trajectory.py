@@ -144,7 +144,8 @@ class Trajectory:
         [[0.0, 0.0], [1.0, 2.0]]
         """
         t_arr = np.asarray(t, float)
-        scalar = t_arr.ndim == 0
+        if t_arr.ndim == 0:
+            return self._evaluate_scalar(float(t_arr))
         ts = np.atleast_1d(t_arr)
         before, after = ts < self.knots[0], ts > self.knots[-1]
         tc = np.clip(ts, self.knots[0], self.knots[-1])
@@ -157,8 +158,23 @@ class Trajectory:
         outside = (before | after)[:, None]
         qd = np.where(outside, 0.0, qd)
         qdd = np.where(outside, 0.0, qdd)
-        if scalar:
-            return Reference(q[0], qd[0], qdd[0])
+        return Reference(q, qd, qdd)
+
+    def _evaluate_scalar(self, t: float) -> Reference:
+        """The same as :meth:`evaluate` for one time with a single (3, 6) @ (6, n) product (hot loops)."""
+        knots = self.knots
+        if t < knots[0] or t > knots[-1]:
+            c = self.coefficients[0 if t < knots[0] else -1]
+            tau = 0.0 if t < knots[0] else knots[-1] - knots[-2]
+            q = np.array([1.0, tau, tau**2, tau**3, tau**4, tau**5]) @ c
+            return Reference(q, np.zeros(self.n), np.zeros(self.n))
+        seg = min(int(np.searchsorted(knots, t, side="right")) - 1, len(knots) - 2)
+        tau = t - knots[seg]
+        t2, t3 = tau * tau, tau * tau * tau
+        powers = np.array([[1.0, tau, t2, t3, t2 * t2, t2 * t3],
+                           [0.0, 1.0, 2 * tau, 3 * t2, 4 * t3, 5 * t2 * t2],
+                           [0.0, 0.0, 2.0, 6 * tau, 12 * t2, 20 * t3]])
+        q, qd, qdd = powers @ self.coefficients[seg]
         return Reference(q, qd, qdd)
 
     def then(self, other: "Trajectory") -> "Trajectory":
