@@ -18,7 +18,8 @@ import numpy as np  # noqa: E402
 from ..io import atomic_path  # noqa: E402
 from ..sim.result import SimulationResult  # noqa: E402
 
-__all__ = ["joint_groups", "plot_references", "plot_errors", "plot_torques", "save_standard_figures"]
+__all__ = ["joint_groups", "plot_references", "plot_errors", "plot_torques", "save_standard_figures",
+           "plot_error_comparison"]
 
 
 def joint_groups(joint_names: list[str]) -> dict[str, list[int]]:
@@ -108,3 +109,34 @@ def save_standard_figures(result: SimulationResult, out_dir: str | Path, prefix:
     return [plot_references(result, out / f"{prefix}references.png"),
             plot_errors(result, out / f"{prefix}errors.png"),
             plot_torques(result, out / f"{prefix}torques.png")]
+
+
+def plot_error_comparison(rows: dict[str, np.ndarray], joint_names: list[str], path: str | Path,
+                          title: str, threshold: float | None = None) -> Path:
+    """Maximum |error| per joint of several runs (log scale), one marker series per run; writes a PNG.
+
+    Parameters
+    ----------
+    rows : dict of str to (n,) ndarray
+        Run label → max |e| per joint [rad]; NaN for a run that diverged (not drawn).
+    joint_names : list of str
+    path : str or Path
+    title : str
+    threshold : float, optional
+        A horizontal reference line (the thesis's value) [rad].
+    """
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.55 * len(joint_names) + 2), 3.8))
+    x = np.arange(len(joint_names))
+    for label, values in rows.items():
+        values = np.asarray(values, float)
+        if np.all(np.isnan(values)):
+            label += " (diverged)"
+        ax.semilogy(x, np.where(values > 0, values, np.nan), "o-", ms=4, lw=1, label=label)
+    if threshold is not None:
+        ax.axhline(threshold, color="k", ls="--", lw=1, label=f"thesis {threshold:g} rad")
+    ax.set_xticks(x, joint_names, rotation=60, ha="right", fontsize=7)
+    ax.set_ylabel("max |e| [rad]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    return _save(fig, path)
