@@ -99,7 +99,7 @@ def test_unreachable_target_reports_failure_without_raising(hand9):
     res = hand9.inverse_kinematics("middle_tip", [0.0, 0.0, 0.5])  # 0.5 m from a 0.123 m finger
     assert not res.success
     assert res.residual > 0.3
-    assert res.iterations <= 500
+    assert res.iterations <= 5 * 500
     with pytest.raises(ValueError, match="target"):
         hand9.inverse_kinematics("middle_tip", [0.0, 0.1])
 

@@ -67,13 +67,13 @@ class InverseKinematics:
 
     def inverse_kinematics(self, frame: str, target, q0=None, *, tol: float = 1e-10,
                            max_iterations: int = 500, damping: float = 1e-6,
-                           orientation_weight: float = 0.1) -> IKResult:
+                           orientation_weight: float = 0.1, restarts: int = 4) -> IKResult:
         """Joint positions that bring a frame to a target, by damped least squares.
 
         Each step solves ``(Jᵀ W J + λ I) Δq = Jᵀ W e`` with the error e in world
         axes, then clamps q to the joint limits. It never raises for an
         unreachable target: it stops when the error no longer decreases and
-        reports ``success=False`` with the residual.
+        reports ``success=False`` with the best residual found.
 
         Parameters
         ----------
@@ -90,6 +90,9 @@ class InverseKinematics:
             λ of the damped least squares, relative to the largest diagonal entry of JᵀWJ.
         orientation_weight : float
             Metres per radian in the pose error, so rotation errors compare to positions.
+        restarts : int
+            Further starts tried when a descent stalls: the zero pose, then seeded
+            random poses within the limits (``restarts + 1`` descents at most).
 
         Returns
         -------
@@ -131,29 +134,45 @@ class InverseKinematics:
             e[3:] = current.rotation @ pin.log3(current.rotation.T @ goal.rotation)
             return e[rows] * weight
 
-        e = error(q)
-        best_q, best = q.copy(), float(np.linalg.norm(e))
-        stall = 0
-        for it in range(1, max_iterations + 1):
-            if best < tol:
-                return IKResult(best_q, True, best, it - 1, "converged")
-            J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            Jw = J[rows] * weight[:, None]
-            H = Jw.T @ Jw
-            lam = damping * max(float(np.max(np.diag(H))), 1e-12)
-            step = np.linalg.solve(H + lam * np.eye(self.n), Jw.T @ e)
-            q = np.clip(q + step, lo, hi)
+        def descend(q):
+            """Damped least squares from one start: (q, residual, iterations, converged)."""
             e = error(q)
-            norm = float(np.linalg.norm(e))
-            if norm < best * (1 - 1e-9):
-                best_q, best, stall = q.copy(), norm, 0
-            else:
-                stall += 1
-                if stall >= 20:
-                    return IKResult(best_q, False, best, it, "stopped: the error no longer decreases "
-                                    "(target out of reach or at a joint limit)")
-        ok = best < tol
-        return IKResult(best_q, ok, best, max_iterations, "converged" if ok else "iteration limit reached")
+            best_q, best = q.copy(), float(np.linalg.norm(e))
+            stall = 0
+            for it in range(1, max_iterations + 1):
+                if best < tol:
+                    return best_q, best, it - 1, True
+                J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+                Jw = J[rows] * weight[:, None]
+                H = Jw.T @ Jw
+                lam = damping * max(float(np.max(np.diag(H))), 1e-12)
+                q = np.clip(q + np.linalg.solve(H + lam * np.eye(self.n), Jw.T @ e), lo, hi)
+                e = error(q)
+                norm = float(np.linalg.norm(e))
+                if norm < best * (1 - 1e-9):
+                    best_q, best, stall = q.copy(), norm, 0
+                elif (stall := stall + 1) >= 20:
+                    break
+            return best_q, best, it, best < tol
+
+        # A start that ends stuck against a joint limit is retried from the zero pose and
+        # from seeded random poses, so the answer is reproducible.
+        rng = np.random.default_rng(0)
+        starts = [q, np.clip(self.q_zero, lo, hi)] + [rng.uniform(np.where(np.isfinite(lo), lo, -np.pi),
+                                                                  np.where(np.isfinite(hi), hi, np.pi))
+                                                      for _ in range(restarts)]
+        best = (q, np.inf, 0, False)
+        total = 0
+        for start in starts[: restarts + 1]:
+            result = descend(start)
+            total += result[2]
+            if result[1] < best[1]:
+                best = result
+            if best[3]:
+                return IKResult(best[0], True, best[1], total, "converged")
+        return IKResult(best[0], False, best[1], total,
+                        f"stopped after {min(len(starts), restarts + 1)} start(s): the error no longer decreases "
+                        "(target out of reach, or every start ends against a joint limit)")
 
     def planar_finger_ik(self, finger: str, position, phi: float) -> PlanarSolution:
         """Closed-form inverse model of a planar three-joint finger (Paul's method, seed 000 §1.5.2).
