@@ -30,13 +30,13 @@ def run(ctx: ReportContext) -> Section:
         worst_printed = max(worst_printed, float(np.abs(printed - tip).max()))
     eq = {"middle_tip": "eq 1.24", "index_tip": "eq 1.26", "thumb_tip": "eq 2.30 (errata 1–2 applied)"}
     comparisons = [
-        Comparison(f"hand9 {frame}: max |model − thesis| over {samples} configurations [m]",
+        Comparison(f"hand9 {frame}: max abs(model − thesis) over {samples} configurations [m]",
                    f"{eq[frame]}: closed form", fmt(err), err < 1e-12,
                    "" if err < 1e-12 else "model and thesis disagree")
         for frame, err in worst.items()
     ]
     comparisons.append(Comparison(
-        "hand9 thumb_tip by eq 1.28 as printed: max |model − eq 1.28| [m]", "eq 1.28 (printed)",
+        "hand9 thumb_tip by eq 1.28 as printed: max abs(model − eq 1.28) [m]", "eq 1.28 (printed)",
         fmt(worst_printed), False,
         "erratum 2: eq 1.28 prints sin(q10 − q11) and P_z = P_x (erratum 1); eq 2.30 corrected is exact"))
 
@@ -76,6 +76,9 @@ def run(ctx: ReportContext) -> Section:
                                                           "reaching and closing the hand"],
                                ctx.out_dir / "geometric_arm15.png", "arm15 (seed 002)").name,
                     "arm15: the six arm joints and the three-finger hand at rest and reaching"))
+    figures.append((plot_poses(arm, [arm.q_zero], ["q = 0"], ctx.out_dir / "geometric_arm15_hand.png",
+                               "arm15 hand at q = 0 (after the wrist)", subtree="wrist_flexion").name,
+                    "arm15's hand at q = 0: index beside the middle finger, thumb at 45° on the palm"))
     text = (
         "The direct geometric models come from the robot description through Pinocchio; the thesis's "
         "closed-form fingertip equations are evaluated independently at configurations drawn within the "

@@ -82,6 +82,11 @@ def run_section(target: str, ctx: ReportContext) -> Section:
         return Section(title=target, error=f"{type(exc).__name__}: {exc}\n\n{traceback.format_exc()}")
 
 
+def _cell(text: str) -> str:
+    """Table cell text: a literal '|' (as in |x|) would end the cell."""
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
 def _status(agrees: bool | None) -> str:
     return {True: "✔ agrees", False: "✘ differs", None: "—"}[agrees]
 
@@ -112,7 +117,8 @@ def render_markdown(sections: list[Section], elapsed: float) -> str:
         if s.comparisons:
             lines += ["| quantity | thesis | limbsim | status | note |", "|---|---|---|---|---|"]
             for c in s.comparisons:
-                lines.append(f"| {c.quantity} | {c.thesis} | {c.limbsim} | {_status(c.agrees)} | {c.note} |")
+                cells = (c.quantity, c.thesis, c.limbsim, _status(c.agrees), c.note)
+                lines.append("| " + " | ".join(_cell(x) for x in cells) + " |")
             lines.append("")
         for name, caption in s.figures:
             lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
