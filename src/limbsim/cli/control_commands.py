@@ -78,3 +78,52 @@ def track(
     if result.meta["limited_joints"]:
         console.print(f"set-points limited to the joint range: {', '.join(result.meta['limited_joints'])}")
     console.print("wrote " + ", ".join(str(f) for f in files))
+
+
+@app.command()
+def size(
+    robot: str = typer.Argument(..., help="Shipped robot name (hand9, arm15) or a .toml file."),
+    move_time: float = typer.Option(MOVE_TIME, "--move-time", help="Time of the quintic motion to the set-points [s]."),
+    catalogue: Path = typer.Option(None, "--catalogue", help="Motor catalogue CSV (default: seed 002 Table 2.16)."),
+    out: Path = typer.Option(None, "--out", "-o", help="Also write the table as CSV here."),
+) -> None:
+    """Size the actuators along the set-point motion: peak/RMS torque, speed, power, motor."""
+    from ..dynamics.motors import THESIS_CATALOGUE, read_catalogue
+    from ..dynamics.sizing import THESIS_TABLE_2_16, size_actuators
+    from ..io import atomic_write_text
+
+    r = load_robot(robot)
+    if not (np.isfinite(move_time) and move_time > 0):
+        fail(f"--move-time: must be a positive number of seconds, got {move_time}")
+    motors = THESIS_CATALOGUE
+    if catalogue is not None:
+        try:
+            motors = read_catalogue(catalogue)
+        except (OSError, ValueError) as exc:
+            fail(f"--catalogue: {exc}")
+    setup = position_setup(r)
+    start = np.clip(r.q_zero, r.q_min, r.q_max)
+    rows = size_actuators(r, setup.trajectory(start, move_time, 0.0), move_time, catalogue=motors)
+    table = Table(title=f"{r.name}: actuator sizing along the set-point motion ({move_time:g} s)")
+    columns = ("joint", "peak|τ| N·m", "RMS τ N·m", "peak|q̇| rad/s", "peak|P| W", "Ia kg·m²",
+               "I·α N·m", "thesis I·α", "motor")
+    for col in columns:
+        table.add_column(col, justify="right")
+    lines = [",".join(["joint", "peak_torque", "rms_torque", "peak_speed", "peak_power", "rotor_inertia",
+                       "carried_inertia", "i_alpha", "thesis_i_alpha", "motor"])]
+    for s in rows:
+        thesis = THESIS_TABLE_2_16.get(s.joint) if r.name == "arm15" else None
+        motor = s.motor.name.split(" (")[0] if s.motor else "none covers it"
+        table.add_row(s.joint, f"{s.peak_torque:.3e}", f"{s.rms_torque:.3e}", f"{s.peak_speed:.3g}",
+                      f"{s.peak_power:.3e}", f"{s.rotor_inertia:.2e}", f"{s.i_alpha:.3e}",
+                      f"{thesis[2]:.3e}" if thesis else "—", motor)
+        lines.append(",".join([s.joint, *(f"{v:.6e}" for v in (s.peak_torque, s.rms_torque, s.peak_speed,
+                                                                s.peak_power, s.rotor_inertia, s.carried_inertia,
+                                                                s.i_alpha)),
+                               f"{thesis[2]:.6e}" if thesis else "", f'"{motor}"']))
+    console.print(table)
+    console.print("I·α: carried inertia max A_jj − Ia times the peak acceleration (seed 002 §2.7); peak |τ| "
+                  "includes gravity and coupling, which the thesis's estimate leaves out.")
+    if out is not None:
+        atomic_write_text(out, "\n".join(lines) + "\n")
+        console.print(f"wrote {out}")

@@ -138,5 +138,5 @@ def plot_error_comparison(rows: dict[str, np.ndarray], joint_names: list[str], p
     ax.set_ylabel("max |e| [rad]")
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     return _save(fig, path)
