@@ -127,3 +127,50 @@ def size(
     if out is not None:
         atomic_write_text(out, "\n".join(lines) + "\n")
         console.print(f"wrote {out}")
+
+
+@app.command()
+def scale(
+    robot: str = typer.Argument("arm15", help="The arm to scale (arm15 or a .toml file with its frames)."),
+    upper_arm: float = typer.Option(None, "--upper-arm", help="Upper-arm length [m] (default Phantom 0.3253)."),
+    forearm: float = typer.Option(None, "--forearm", help="Forearm length [m] (default Phantom 0.2457)."),
+    hand: float = typer.Option(None, "--hand", help="Hand length, wrist to middle fingertip [m] (default 0.1885)."),
+    body_mass: float = typer.Option(None, "--body-mass", help="Body mass [kg]; omitted: keep the density."),
+    out: Path = typer.Option(..., "--out", "-o", help="The new description (.toml)."),
+) -> None:
+    """Fit the arm to a person's segment lengths (seed 002 Tables 2.1–2.2) and write a new description."""
+    from ..io import atomic_write_text
+    from ..models.description import ModelFileError, parse_description
+    from ..models.scaling import PHANTOM, scaled_arm_toml, segment_lengths
+
+    r = load_robot(robot)
+    lengths = {"upper_arm": upper_arm, "forearm": forearm, "hand": hand}
+    kwargs = {}
+    for key, value in lengths.items():
+        if value is None:
+            continue
+        if not (np.isfinite(value) and value > 0):
+            fail(f"--{key.replace('_', '-')}: must be a positive length in metres, got {value}")
+        kwargs[key] = value
+    if body_mass is not None:
+        if not (np.isfinite(body_mass) and body_mass > 0):
+            fail(f"--body-mass: must be a positive mass in kg, got {body_mass}")
+        kwargs["body_mass"] = body_mass
+    try:
+        before = segment_lengths(r.description)
+        text = scaled_arm_toml(r.description, **kwargs)
+        scaled = parse_description(text, source=str(out))  # validate before writing
+    except ModelFileError as exc:
+        fail(f"the scaled description is not valid: {exc}", code=1)
+    except ValueError as exc:
+        fail(f"ROBOT: {exc}")
+    atomic_write_text(out, text)
+    after = segment_lengths(scaled)
+    table = Table(title=f"{r.name} → {scaled.name}")
+    for col in ("segment", "before [m]", "after [m]", "requested [m]"):
+        table.add_column(col, justify="right")
+    for seg in before:
+        table.add_row(seg, f"{before[seg]:.5f}", f"{after[seg]:.5f}", f"{kwargs.get(seg, PHANTOM[seg]):.5f}")
+    console.print(table)
+    mass = lambda d: sum(f.mass for f in d.frames)  # noqa: E731
+    console.print(f"mass {mass(r.description):.4f} kg → {mass(scaled):.4f} kg; wrote {out}")

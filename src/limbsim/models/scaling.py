@@ -1,0 +1,149 @@
+"""Anthropometric scaling of an arm description (seed 002 §2.2, Tables 2.1–2.2).
+
+The thesis dimensions its arm from anthropometric data ("Phantom", a human
+reference of Table 2.1: upper arm 32.53 cm acromial–radial, forearm 24.57 cm
+radial–stylion, hand 18.85 cm mid-stylion–dactylion, body mass 64.58 kg) and
+notes that no single size fits everyone. :func:`scale_arm` fits a description to
+a person.
+
+Segments. Every link belongs to the segment of its nearest ancestor (itself
+included) among the segment starts of :data:`SEGMENTS`; the upper arm is
+everything before the forearm. A segment's length is the distance, at q = 0,
+between the two frames named in :data:`SEGMENTS`; with arm15 these are d3
+(shoulder–elbow), r4 (elbow–wrist) and d6 + d7 + d8 + d9 + d10 (wrist–middle
+fingertip).
+
+The rule. With s = requested / current length of the link's segment:
+
+- every length of the link (its placement parameters b, d, r, which belong to
+  the antecedent's link, and its centre of mass) is multiplied by s;
+- the mass is ``m' = m · s³`` (geometric similarity at the same density), or, when
+  a body mass M is given, ``m' = m · M / M_ref`` with M_ref = 64.58 kg (the
+  segment keeps its fraction of the body mass, as anthropometric tables assume);
+- the inertia tensor about the centre of mass is ``I' = I · (m'/m) · s²``
+  (I ∝ m L² for a body scaled by s in every direction);
+- joint types, angles, limits, rotor inertias and friction are kept (the
+  motors do not change).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .description import BASE, RobotDescription
+from .toml_writer import description_to_toml
+
+__all__ = ["PHANTOM", "SEGMENTS", "segment_lengths", "scale_arm", "scaled_arm_toml", "PHANTOM_BODY_MASS"]
+
+#: Seed 002 Table 2.1, "Phantom" means [m]: the default target of :func:`scale_arm`.
+PHANTOM = {"upper_arm": 0.3253, "forearm": 0.2457, "hand": 0.1885}
+#: Seed 002 Table 2.1, "Peso" [kg]; the body mass the shipped arm represents.
+PHANTOM_BODY_MASS = 64.58
+#: segment: (first frame of the segment or None for the root, (from frame, to frame) measuring its length).
+SEGMENTS = {
+    "upper_arm": (None, ("shoulder_abduction", "elbow_flexion")),
+    "forearm": ("elbow_flexion", ("elbow_flexion", "wrist_flexion")),
+    "hand": ("wrist_flexion", ("wrist_flexion", "middle_tip")),
+}
+
+
+def _check_frames(desc: RobotDescription) -> None:
+    names = {f.name for f in desc.frames}
+    needed = {n for start, pair in SEGMENTS.values() for n in ((start,) if start else ()) + pair}
+    missing = sorted(needed - names)
+    if missing:
+        raise ValueError(f"description {desc.name!r} is not an arm with the frames scaling needs; missing {missing}")
+
+
+def segment_lengths(desc: RobotDescription) -> dict[str, float]:
+    """Length of each segment of :data:`SEGMENTS` at q = 0 [m].
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> {k: round(v, 5) for k, v in segment_lengths(limbsim.load("arm15").description).items()}
+    {'upper_arm': 0.26003, 'forearm': 0.21836, 'hand': 0.20413}
+    """
+    from ..robot import Robot  # the Robot compiles the description; imported here to avoid a cycle
+
+    _check_frames(desc)
+    robot = Robot(desc)
+    poses = robot.frame_poses(robot.q_zero)
+    return {seg: float(np.linalg.norm(poses[b][:3, 3] - poses[a][:3, 3])) for seg, (_, (a, b)) in SEGMENTS.items()}
+
+
+def _segment_of(desc: RobotDescription) -> dict[str, str]:
+    starts = {start: seg for seg, (start, _) in SEGMENTS.items() if start}
+    parent = {f.name: f.antecedent for f in desc.frames}
+    out = {BASE: "upper_arm"}
+    for f in desc.frames:  # tree order: antecedents first
+        out[f.name] = starts.get(f.name, out[parent[f.name]])
+    return out
+
+
+def scale_arm(desc: RobotDescription, upper_arm: float = PHANTOM["upper_arm"], forearm: float = PHANTOM["forearm"],
+              hand: float = PHANTOM["hand"], body_mass: float | None = None, name: str | None = None
+              ) -> RobotDescription:
+    """The arm fitted to a person's segment lengths (and optionally body mass).
+
+    Parameters
+    ----------
+    desc : RobotDescription
+        An arm with the frames of :data:`SEGMENTS` (arm15).
+    upper_arm, forearm, hand : float
+        Target segment lengths [m] > 0; default the Phantom means (Table 2.1).
+    body_mass : float, optional
+        The person's mass [kg] > 0; None keeps the density (m ∝ s³).
+    name : str, optional
+        Name of the new robot (default ``<name>_scaled``).
+
+    Returns
+    -------
+    RobotDescription
+
+    Raises
+    ------
+    ValueError
+        Naming the argument, for non-positive lengths or mass, or a description
+        without the frames scaling needs.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> arm = limbsim.load("arm15").description
+    >>> big = scale_arm(arm, upper_arm=0.3, forearm=0.25, hand=0.19)
+    >>> round(segment_lengths(big)["forearm"], 12)
+    0.25
+    """
+    target = {"upper_arm": upper_arm, "forearm": forearm, "hand": hand}
+    for key, value in target.items():
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{key} must be a positive length in metres, got {value}")
+    if body_mass is not None and not (np.isfinite(body_mass) and body_mass > 0):
+        raise ValueError(f"body_mass must be a positive mass in kg, got {body_mass}")
+    current = segment_lengths(desc)
+    factor = {seg: target[seg] / current[seg] for seg in target}
+    segment = _segment_of(desc)
+    frames = []
+    for f in desc.frames:
+        s_place = factor[segment[f.antecedent]]  # b, d, r are lengths of the antecedent's link
+        s_link = factor[segment[f.name]]
+        mass_ratio = s_link**3 if body_mass is None else body_mass / PHANTOM_BODY_MASS
+        frames.append(dataclasses.replace(
+            f, b=f.b * s_place, d=f.d * s_place, r=f.r * s_place,
+            mass=f.mass * mass_ratio, com=tuple(c * s_link for c in f.com),
+            inertia=tuple(i * mass_ratio * s_link**2 for i in f.inertia)))
+    return dataclasses.replace(desc, name=name or f"{desc.name}_scaled", frames=tuple(frames),
+                               title=f"{desc.title} — scaled to upper arm {upper_arm:g} m, forearm {forearm:g} m, "
+                                     f"hand {hand:g} m" + (f", body mass {body_mass:g} kg" if body_mass else ""))
+
+
+def scaled_arm_toml(desc: RobotDescription, **kwargs) -> str:
+    """:func:`scale_arm` written as TOML text, with a header saying how it was made."""
+    scaled = scale_arm(desc, **kwargs)
+    header = (f"{scaled.name}: {desc.name} scaled by limbsim.models.scaling (seed 002 §2.2, Tables 2.1-2.2).\n"
+              f"Arguments: {kwargs or 'Phantom defaults'}.\nRule: lengths x s per segment, mass x s^3 (or x M/64.58 "
+              "with a body mass), inertia x (m'/m) s^2; limits, rotors and friction kept.")
+    return description_to_toml(scaled, header)

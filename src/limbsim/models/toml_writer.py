@@ -1,0 +1,82 @@
+"""Write a :class:`RobotDescription` back to the TOML format of ``docs/model-format.md``.
+
+Angles are written in radians and every float with ``repr``, so reading the file
+back gives exactly the same description (a round trip).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..io import atomic_write_text
+from .description import RobotDescription
+
+__all__ = ["description_to_toml", "write_description"]
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _vec(values) -> str:
+    return "[" + ", ".join(_num(v) for v in values) + "]"
+
+
+def _str(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def description_to_toml(desc: RobotDescription, header: str = "") -> str:
+    """The TOML text of a description (angles in radians).
+
+    Parameters
+    ----------
+    desc : RobotDescription
+    header : str
+        Comment lines put at the top (without the ``#``).
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> from limbsim.models.description import parse_description
+    >>> hand = limbsim.load("hand9").description
+    >>> parse_description(description_to_toml(hand)).frames == hand.frames
+    True
+    """
+    lines = [f"# {line}".rstrip() for line in header.splitlines()]
+    lines += ["[robot]", f"name = {_str(desc.name)}"]
+    if desc.title:
+        lines.append(f"title = {_str(desc.title)}")
+    if desc.source:
+        lines.append(f"source = {_str(desc.source)}")
+    lines += ['angle_unit = "rad"', f"gravity = {_vec(desc.gravity)}", "", "[base]",
+              "rotation = [" + ", ".join(_vec(row) for row in np.asarray(desc.base_rotation)) + "]",
+              f"translation = {_vec(desc.base_translation)}"]
+    for f in desc.frames:
+        lines += ["", "[[frame]]", f"name = {_str(f.name)}", f"antecedent = {_str(f.antecedent)}",
+                  f'type = "{f.joint_type}"']
+        for key in ("gamma", "b", "alpha", "d", "theta", "r"):
+            if getattr(f, key) != 0.0:
+                lines.append(f"{key} = {_num(getattr(f, key))}")
+        if f.is_joint:
+            lines.append(f"limits = {_vec([f.lower, f.upper])}")
+            for key in ("velocity_limit", "effort_limit"):
+                if math.isfinite(getattr(f, key)):
+                    lines.append(f"{key} = {_num(getattr(f, key))}")
+        if f.mass or any(f.com) or any(f.inertia):
+            lines += [f"mass = {_num(f.mass)}", f"com = {_vec(f.com)}", f"inertia = {_vec(f.inertia)}"]
+        if f.is_joint:
+            for key in ("rotor_inertia", "viscous", "coulomb"):
+                if getattr(f, key):
+                    lines.append(f"{key} = {_num(getattr(f, key))}")
+        if f.note:
+            lines.append(f"note = {_str(f.note)}")
+    return "\n".join(lines) + "\n"
+
+
+def write_description(desc: RobotDescription, path: str | Path, header: str = "") -> Path:
+    """Write :func:`description_to_toml` to `path` atomically; returns the path."""
+    return atomic_write_text(path, description_to_toml(desc, header))
