@@ -71,14 +71,16 @@ class _Plant:
     """q̈ of the robot under a torque, friction included (allocation: one ABA output copy)."""
 
     def __init__(self, robot: Robot, coulomb_velocity: float):
-        self.model, self.data = robot.model, robot.data
+        self.robot, self.model, self.data = robot, robot.model, robot.data
         self.viscous, self.coulomb = robot.viscous.copy(), robot.coulomb.copy()
         self.has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
         self.v_c = coulomb_velocity
 
-    def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, f_ext=None) -> np.ndarray:
         if self.has_friction:
             tau = tau - self.viscous * qd - self.coulomb * np.clip(qd / self.v_c, -1.0, 1.0)
+        if f_ext:
+            return pin.aba(self.model, self.data, q, qd, tau, self.robot._joint_forces(q, f_ext)).copy()
         return pin.aba(self.model, self.data, q, qd, tau).copy()
 
 
@@ -100,6 +102,7 @@ def simulate(
     log_rate: float = 1000.0,
     coulomb_velocity: float = 1e-3,
     progress: Callable[[float], None] | None = None,
+    external_forces: Callable[[float, np.ndarray, np.ndarray], list] | None = None,
 ) -> SimulationResult:
     """Run the closed loop robot + controller along a reference trajectory.
 
@@ -136,6 +139,9 @@ def simulate(
         Regularisation speed v_c of Coulomb friction [rad/s] (module docstring).
     progress : callable(float), optional
         Called with the completed fraction (0..1) about a hundred times.
+    external_forces : callable(t, q, qd) -> list of PointForce, optional
+        Forces of the environment on the robot (a contact model), evaluated at
+        every integrator stage and added to the forward dynamics.
 
     Returns
     -------
@@ -212,7 +218,8 @@ def simulate(
     def accel(t: float, qx: np.ndarray, qdx: np.ndarray, tau: np.ndarray) -> np.ndarray:
         if continuous:
             tau = controller.torque(t, qx, qdx, reference_at(t))
-        return plant.acceleration(qx, qdx, tau)
+        f_ext = None if external_forces is None else external_forces(t, qx, qdx)
+        return plant.acceleration(qx, qdx, tau, f_ext)
 
     def ode(t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
         return np.concatenate([y[n:], accel(t, y[:n], y[n:], tau)])
