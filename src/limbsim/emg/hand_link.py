@@ -11,18 +11,27 @@ finest grip) to the highest (the power grasp, seed 000 Table 2.1):
 A selection starts a quintic rest-to-rest motion (seed 000's polynomial
 set-points) from the current posture to the grip's set-points; a release
 returns to ``open``. The resulting :class:`~limbsim.control.trajectory.Trajectory`
-drives any position controller through :func:`limbsim.sim.simulate`.
+drives any position controller through :func:`limbsim.sim.simulate`;
+:func:`simulate_hand` does so with seed 000's computed-torque loop (Table 2.2
+gains). When the grasp supervisor and force-controlled grip primitives exist,
+they take the selected grip's name instead of the set-points.
 """
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
+from ..control.computed_torque import ComputedTorque
 from ..control.grips import grip_setpoint
+from ..control.presets import position_setup
 from ..control.trajectory import Trajectory, hold, rest_to_rest
+from ..robot import Robot, load
+from ..sim import SimulationResult, simulate
 from .level import IntentEvent
 
-__all__ = ["BAND_GRIPS", "grip_reference", "motion_onsets"]
+__all__ = ["BAND_GRIPS", "grip_reference", "motion_onsets", "simulate_hand"]
 
 BAND_GRIPS = ("tip_pinch", "tripod", "lateral", "power")
 #: Joint movement that counts as motion onset [rad] (1°).
@@ -125,3 +134,39 @@ def motion_onsets(t, q, events: list[IntentEvent], threshold: float = MOTION_THR
         moved = np.flatnonzero(np.max(np.abs(q[k0:] - q[k0]), axis=1) > threshold)
         onsets.append(float(t[k0 + moved[0]]) if moved.size else float("nan"))
     return onsets
+
+
+def simulate_hand(events: list[IntentEvent], duration: float, robot: Robot | None = None, move_time: float = 0.5,
+                  control_rate: float = 1000.0,
+                  progress: Callable[[float], None] | None = None) -> tuple[SimulationResult, list[float]]:
+    """Simulate hand9 performing the decoded grips under computed-torque control.
+
+    The controller is seed 000's computed-torque loop with the Table 2.2 gains
+    (:func:`limbsim.control.presets.position_setup`), sampled at `control_rate`
+    with zero-order hold, on the robot's own dynamics (exact internal model).
+
+    Parameters
+    ----------
+    events : list of IntentEvent
+    duration : float
+        Simulated time [s], a whole number of control periods.
+    robot : Robot, optional
+        hand9 (default: loaded).
+    move_time : float
+        Duration of each grip motion [s].
+    control_rate : float
+        [Hz]
+    progress : callable(float), optional
+        Completed fraction, for a progress bar.
+
+    Returns
+    -------
+    (SimulationResult, list of float)
+        The closed-loop log and the motion onset after each event (NaN if none).
+    """
+    robot = robot or load("hand9")
+    setup = position_setup(robot)
+    reference = grip_reference(events, robot.joint_names, duration, move_time)
+    result = simulate(robot, ComputedTorque(robot, setup.kp, setup.kv), reference, duration,
+                      control_rate=control_rate, progress=progress)
+    return result, motion_onsets(result.t, result.q, events)

@@ -40,6 +40,13 @@ class LevelConfig:
     ----------
     n_bands : int
         Grip bands between the rest and the maximum threshold (4 in the thesis).
+    spacing : {"equal", "proportional"}
+        ``"equal"``: the range split into equal widths, as the thesis does.
+        ``"proportional"``: each band's width proportional to its level (edges in
+        geometric progression). The envelope's fluctuation grows with the level
+        (EMG is amplitude-modulated noise), so equal bands leave the top band the
+        smallest margin in units of that fluctuation; proportional bands give
+        every band the same relative margin.
     rest_threshold, max_threshold : float
         Normalised levels bounding the grip bands, 0 ≤ rest < max ≤ 1.
     hysteresis : float
@@ -47,9 +54,10 @@ class LevelConfig:
     dwell_s : float
         Time the level must stay in a band to select its grip [s].
     release_threshold : float
-        Level the release excursions must exceed, ``max_threshold`` ≤ it ≤ 1. The
-        thesis uses the maximum threshold itself; a margin above the top band keeps
-        noise on a held top-band level from releasing the grip.
+        Level the release excursions must exceed, ``max_threshold`` ≤ it ≤ 1;
+        the thesis's "umbral máximo" is the maximum threshold itself (the default).
+        A margin above the top band makes releases by noise on a held top-band
+        level rarer, but also makes real releases harder to reach.
     release_crossings : int
         Excursions above ``release_threshold`` that release a held grip (2 in the thesis).
     release_window_s : float
@@ -64,26 +72,32 @@ class LevelConfig:
     """
 
     n_bands: int = 4
+    spacing: str = "equal"
     rest_threshold: float = 0.10
     max_threshold: float = 0.85
     hysteresis: float = 0.02
     dwell_s: float = 0.5
-    release_threshold: float = 0.90
+    release_threshold: float = 0.85
     release_crossings: int = 2
     release_window_s: float = 2.0
 
     def __post_init__(self):
         if int(self.n_bands) < 1:
             raise ValueError(f"n_bands must be at least 1, got {self.n_bands}")
+        if self.spacing not in ("equal", "proportional"):
+            raise ValueError(f"spacing must be 'equal' or 'proportional', got {self.spacing!r}")
+        if self.spacing == "proportional" and not self.rest_threshold > 0:
+            raise ValueError(f"rest_threshold must be > 0 with proportional spacing, got {self.rest_threshold}")
         if not 0 <= self.rest_threshold < self.max_threshold <= 1:
             raise ValueError("rest_threshold and max_threshold must satisfy 0 <= rest < max <= 1, got "
                              f"{self.rest_threshold} and {self.max_threshold}")
         if not self.max_threshold <= self.release_threshold <= 1:
             raise ValueError(f"release_threshold must lie in [max_threshold, 1] = [{self.max_threshold}, 1], "
                              f"got {self.release_threshold}")
-        width = (self.max_threshold - self.rest_threshold) / self.n_bands
+        width = float(np.diff(self.edges).min())
         if not 0 <= self.hysteresis < width / 2:
-            raise ValueError(f"hysteresis must lie in [0, band width/2 = {width / 2:g}), got {self.hysteresis}")
+            raise ValueError(f"hysteresis must lie in [0, narrowest band width/2 = {width / 2:g}), "
+                             f"got {self.hysteresis}")
         if not self.dwell_s > 0:
             raise ValueError(f"dwell_s must be positive, got {self.dwell_s}")
         if int(self.release_crossings) < 1:
@@ -94,14 +108,17 @@ class LevelConfig:
     @property
     def edges(self) -> np.ndarray:
         """Band edges, (n_bands + 1,): rest threshold, inner edges, max threshold."""
+        if self.spacing == "proportional":
+            return np.geomspace(self.rest_threshold, self.max_threshold, self.n_bands + 1)
         return np.linspace(self.rest_threshold, self.max_threshold, self.n_bands + 1)
 
     def band_centre(self, band: int) -> float:
-        """Centre level of grip band 1 … n_bands."""
+        """Centre level of grip band 1 … n_bands: the level furthest from both edges
+        (arithmetic mean of the edges for equal bands, geometric for proportional ones)."""
         if not 1 <= band <= self.n_bands:
             raise ValueError(f"band must be in 1..{self.n_bands}, got {band}")
-        e = self.edges
-        return float((e[band - 1] + e[band]) / 2)
+        low, high = self.edges[band - 1], self.edges[band]
+        return float(np.sqrt(low * high) if self.spacing == "proportional" else (low + high) / 2)
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ import numpy as np
 from .level import IntentEvent
 from .synthetic import Trial
 
-__all__ = ["TrialOutcome", "TacScore", "score_trials"]
+__all__ = ["TrialOutcome", "TacScore", "score_trials", "trials_from_intent"]
 
 PATH_STEP_S = 0.05
 
@@ -158,3 +158,26 @@ def score_trials(trials: list[Trial], events: list[IntentEvent], level, sample_r
         latency_after_dwell_max_s=max((o.latency_after_dwell_s for o in completed), default=math.nan),
         path_efficiency=mean([o.path_efficiency for o in completed]),
     )
+
+
+def trials_from_intent(intent, sample_rate: float) -> list[Trial]:
+    """Trials from a per-sample ground-truth intent column (0 rest, k ≥ 1 target band k, -1 release).
+
+    Each run of a positive value is one trial: onset at its first sample, hold
+    end at its last; the release is the next run of -1 (NaN if none).
+
+    Examples
+    --------
+    >>> trials_from_intent([0, 0, 2, 2, 2, 0, -1, 0, 3, 0], 10.0)
+    [Trial(target=2, onset_s=0.2, hold_end_s=0.5, release_s=0.6), Trial(target=3, onset_s=0.8, hold_end_s=0.9, release_s=nan)]
+    """
+    x = np.asarray(intent, dtype=int)
+    change = np.flatnonzero(np.diff(x)) + 1
+    runs = list(zip(np.r_[0, change], np.r_[change, x.size]))
+    trials = []
+    for k, (start, stop) in enumerate(runs):
+        if x[start] > 0:
+            release = next((a for a, _ in runs[k + 1:] if x[a] < 0), None)
+            trials.append(Trial(int(x[start]), float(start / sample_rate), float(stop / sample_rate),
+                                float(release / sample_rate) if release is not None else math.nan))
+    return trials

@@ -15,4 +15,5 @@ __all__ = ["SECTIONS", "Comparison", "ReportContext", "Section", "write_report"]
 SECTIONS: dict[str, str] = {
     "geometric": "limbsim.reproduce.geometric:run",
     "position_control": "limbsim.reproduce.position_control:run",
+    "emg": "limbsim.reproduce.emg:run",
 }

@@ -1,0 +1,99 @@
+"""Accuracy and latency of the level decoder on synthetic sessions over a range of SNRs."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .filters import ChainConfig
+from .level import LevelConfig
+from .pipeline import run_level_decoder
+from .scoring import score_trials
+from .synthetic import SyntheticConfig, level_session
+
+__all__ = ["SnrResult", "evaluate_snr"]
+
+
+@dataclass(frozen=True)
+class SnrResult:
+    """The level decoder at one SNR, pooled over sessions.
+
+    Attributes
+    ----------
+    snr_db : float
+    trials : int
+    accuracy : float
+        Trials whose first selection was the target, within the timeout, 0 … 1.
+    wrong : int
+        Trials whose first selection was another band.
+    missed : int
+        Trials with no selection at all.
+    latency_mean_s, latency_median_s, latency_max_s : float
+        Selection time − intent onset − dwell over the correct trials [s] (NaN if none).
+    path_efficiency : float
+        Mean over the correct trials.
+    """
+
+    snr_db: float
+    trials: int
+    accuracy: float
+    wrong: int
+    missed: int
+    latency_mean_s: float
+    latency_median_s: float
+    latency_max_s: float
+    path_efficiency: float
+
+
+def evaluate_snr(snr_db: float, seeds, targets: list[int], levels: LevelConfig | None = None,
+                 synthetic: SyntheticConfig | None = None, chain: ChainConfig | None = None,
+                 progress: Callable[[str], None] = lambda message: None) -> SnrResult:
+    """Run the level decoder on one synthetic session per seed at `snr_db` and pool the trials.
+
+    Parameters
+    ----------
+    snr_db : float
+    seeds : iterable of int
+    targets : list of int
+        Target bands of each session.
+    levels, synthetic, chain : optional
+        Decoder, generator (its ``snr_db`` is replaced) and chain settings.
+    progress : callable(str)
+
+    Returns
+    -------
+    SnrResult
+
+    Examples
+    --------
+    >>> r = evaluate_snr(20.0, [7], [2])
+    >>> r.trials, r.accuracy
+    (1, 1.0)
+    """
+    levels = levels or LevelConfig()
+    base = synthetic or SyntheticConfig()
+    config = SyntheticConfig(**{**base.__dict__, "snr_db": float(snr_db)})
+    outcomes = []
+    for seed in seeds:
+        progress(f"SNR {snr_db:g} dB, seed {seed}")
+        session = level_session(targets, config, levels, seed=seed)
+        rec = session.recording
+        run = run_level_decoder(rec, chain, levels)
+        start = int(round(run.decode_start_s * rec.sample_rate))
+        score = score_trials(session.trials, run.decoding.events, run.level[start:], rec.sample_rate,
+                             levels.dwell_s, run.decode_start_s)
+        outcomes += score.outcomes
+    correct = [o for o in outcomes if o.completed]
+    latency = np.array([o.latency_after_dwell_s for o in correct])
+    stat = lambda f, x: float(f(x)) if x.size else math.nan
+    return SnrResult(
+        snr_db=float(snr_db), trials=len(outcomes), accuracy=len(correct) / len(outcomes),
+        wrong=sum(o.selected not in (0, o.target) for o in outcomes),
+        missed=sum(o.selected == 0 for o in outcomes),
+        latency_mean_s=stat(np.mean, latency), latency_median_s=stat(np.median, latency),
+        latency_max_s=stat(np.max, latency),
+        path_efficiency=stat(np.mean, np.array([o.path_efficiency for o in correct])),
+    )
