@@ -21,7 +21,9 @@ def track(
     robot: str = typer.Argument(..., help="Shipped robot name (hand9, arm15) or a .toml file."),
     controller: str = typer.Option("ctc", "--controller", "-c", help=f"One of {', '.join(CONTROLLERS)}."),
     duration: float = typer.Option(MOVE_TIME + HOLD_TIME, "--duration", help="Simulated time [s]."),
-    move_time: float = typer.Option(MOVE_TIME, "--move-time", help="Time of the quintic motion to the set-points [s]."),
+    move_time: float = typer.Option(None, "--move-time",
+                                    help=f"Time of the quintic motion to the set-points [s] (default {MOVE_TIME:g}, "
+                                         "at most --duration)."),
     rate: float = typer.Option(1000.0, "--rate", help="Control rate with zero-order hold [Hz]; 0 = continuous."),
     law: str = typer.Option("tracking", "--law", help=f"Computed-torque outer loop: {', '.join(LAWS)}."),
     integrator: str = typer.Option("rk4", "--integrator", help=f"One of {', '.join(INTEGRATORS)}."),
@@ -37,6 +39,8 @@ def track(
         fail(f"--integrator: expected one of {', '.join(INTEGRATORS)}, got {integrator!r}")
     if not (np.isfinite(duration) and duration > 0):
         fail(f"--duration: must be a positive number of seconds, got {duration}")
+    if move_time is None:
+        move_time = min(MOVE_TIME, duration)
     if not (np.isfinite(move_time) and 0 < move_time <= duration):
         fail(f"--move-time: must be in (0, --duration], got {move_time}")
     if not (np.isfinite(rate) and rate >= 0):
