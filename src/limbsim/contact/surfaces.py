@@ -1,0 +1,156 @@
+"""Fixed surfaces of the environment: signed distance and outward normal of a point.
+
+Every surface answers ``gap_and_normal(p)``: the signed distance from the world
+point ``p`` to the surface (positive outside, negative inside: the penetration
+is ``−gap``) and the unit outward normal at the closest surface point.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._checks import as_array
+
+__all__ = ["Surface", "Plane", "Sphere", "Cylinder", "Box"]
+
+
+def _unit(v, name: str) -> np.ndarray:
+    v = as_array(v, (3,), name)
+    norm = float(np.linalg.norm(v))
+    if norm == 0:
+        raise ValueError(f"{name} must be a non-zero vector")
+    return v / norm
+
+
+def _positive(value, name: str) -> float:
+    value = float(value)
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name} must be positive and finite, got {value}")
+    return value
+
+
+class Surface(ABC):
+    """A fixed rigid surface."""
+
+    @abstractmethod
+    def gap_and_normal(self, p: np.ndarray) -> tuple[float, np.ndarray]:
+        """Signed distance [m] (negative when `p` is inside) and unit outward normal (3,)."""
+
+
+@dataclass(frozen=True)
+class Plane(Surface):
+    """The half-space below a plane through `point` with outward `normal` (the thesis's rigid surface).
+
+    Examples
+    --------
+    >>> gap, n = Plane(point=(0, 0, 0.1), normal=(0, 0, 1)).gap_and_normal(np.array([0.0, 0.0, 0.09]))
+    >>> round(gap, 6), n.tolist()
+    (-0.01, [0.0, 0.0, 1.0])
+    """
+
+    point: tuple = (0.0, 0.0, 0.0)
+    normal: tuple = (0.0, 0.0, 1.0)
+
+    def __post_init__(self):
+        object.__setattr__(self, "point", as_array(self.point, (3,), "point"))
+        object.__setattr__(self, "normal", _unit(self.normal, "normal"))
+
+    def gap_and_normal(self, p):
+        return float(self.normal @ (p - self.point)), self.normal
+
+
+@dataclass(frozen=True)
+class Sphere(Surface):
+    """A fixed ball of `radius` [m] at `center`.
+
+    Examples
+    --------
+    >>> gap, n = Sphere(center=(0, 0, 0), radius=0.02).gap_and_normal(np.array([0.03, 0.0, 0.0]))
+    >>> round(gap, 6), n.tolist()
+    (0.01, [1.0, 0.0, 0.0])
+    """
+
+    center: tuple = (0.0, 0.0, 0.0)
+    radius: float = 0.02
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", as_array(self.center, (3,), "center"))
+        object.__setattr__(self, "radius", _positive(self.radius, "radius"))
+
+    def gap_and_normal(self, p):
+        r = p - self.center
+        dist = float(np.linalg.norm(r))
+        n = r / dist if dist > 0 else np.array([0.0, 0.0, 1.0])
+        return dist - self.radius, n
+
+
+@dataclass(frozen=True)
+class Cylinder(Surface):
+    """A fixed infinitely long cylinder of `radius` [m] about the line through `center` along `axis`.
+
+    Examples
+    --------
+    >>> cyl = Cylinder(center=(0, 0, 0), axis=(1, 0, 0), radius=0.01)
+    >>> gap, n = cyl.gap_and_normal(np.array([5.0, 0.0, -0.015]))
+    >>> round(gap, 6), n.tolist()
+    (0.005, [0.0, 0.0, -1.0])
+    """
+
+    center: tuple = (0.0, 0.0, 0.0)
+    axis: tuple = (1.0, 0.0, 0.0)
+    radius: float = 0.015
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", as_array(self.center, (3,), "center"))
+        object.__setattr__(self, "axis", _unit(self.axis, "axis"))
+        object.__setattr__(self, "radius", _positive(self.radius, "radius"))
+
+    def gap_and_normal(self, p):
+        r = p - self.center
+        radial = r - (r @ self.axis) * self.axis
+        dist = float(np.linalg.norm(radial))
+        if dist == 0:
+            helper = np.array([0.0, 0.0, 1.0]) if abs(self.axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+            radial, dist = np.cross(self.axis, helper), 1.0
+        return dist - self.radius, radial / dist
+
+
+@dataclass(frozen=True)
+class Box(Surface):
+    """A fixed axis-aligned box of `half_extents` [m] at `center`; a thin box is a wall.
+
+    Inside, the normal is that of the nearest face; outside, it points from the
+    closest box point to `p`.
+
+    Examples
+    --------
+    >>> box = Box(center=(0, 0, 0), half_extents=(0.01, 0.02, 0.03))
+    >>> gap, n = box.gap_and_normal(np.array([0.0, 0.0, 0.029]))
+    >>> round(gap, 6), n.tolist()
+    (-0.001, [0.0, 0.0, 1.0])
+    """
+
+    center: tuple = (0.0, 0.0, 0.0)
+    half_extents: tuple = (0.01, 0.01, 0.01)
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", as_array(self.center, (3,), "center"))
+        half = as_array(self.half_extents, (3,), "half_extents")
+        if np.any(half <= 0):
+            raise ValueError(f"half_extents must be positive, got {half}")
+        object.__setattr__(self, "half_extents", half)
+
+    def gap_and_normal(self, p):
+        local = p - self.center
+        excess = np.abs(local) - self.half_extents
+        if np.all(excess <= 0):
+            axis = int(np.argmax(excess))
+            n = np.zeros(3)
+            n[axis] = 1.0 if local[axis] >= 0 else -1.0
+            return float(excess[axis]), n
+        outside = np.sign(local) * np.maximum(excess, 0.0)
+        dist = float(np.linalg.norm(outside))
+        return dist, outside / dist
