@@ -1,0 +1,107 @@
+"""Synthetic EMG against its model, TAC-style scoring, the trainer CLI and the reproduce section."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from limbsim.cli.main import app
+from limbsim.emg import IntentEvent, LevelConfig, SyntheticConfig, level_session, parse_pattern, score_trials, synthesize_emg
+from limbsim.emg.evaluation import evaluate_snr
+from limbsim.emg.scoring import trials_from_intent
+from limbsim.emg.synthetic import Trial
+from limbsim.reproduce.report import ReportContext
+
+
+@pytest.mark.parametrize("snr_db", [20.0, 5.0])
+def test_synthetic_noise_power_matches_the_snr(snr_db):
+    quiet = SyntheticConfig(snr_db=snr_db, mains_amplitude=0.0, artefact_rate_hz=0.0)
+    n = 40_000
+    rest = synthesize_emg(np.zeros(n), quiet, np.random.default_rng(0))
+    mvc = synthesize_emg(np.ones(n), quiet, np.random.default_rng(1))
+    noise = np.mean(rest**2)
+    assert 10 * np.log10(1 / noise) == pytest.approx(snr_db, abs=0.1)
+    assert np.mean(mvc**2) == pytest.approx(1 + noise, rel=0.03)   # independent sources add in power
+
+
+def test_synthetic_carrier_lies_in_the_emg_band():
+    x = synthesize_emg(np.ones(2**15), SyntheticConfig(snr_db=300, mains_amplitude=0, artefact_rate_hz=0),
+                       np.random.default_rng(2))[:, 0]
+    power = np.abs(np.fft.rfft(x)) ** 2
+    f = np.fft.rfftfreq(x.size, 1 / 2000.0)
+    assert power[(f > 20) & (f < 450)].sum() > 0.97 * power.sum()
+
+
+def test_session_ground_truth_is_consistent():
+    s = level_session([1, 3, 2], seed=4)
+    rec = s.recording
+    assert [t.target for t in trials_from_intent(rec.intent, rec.sample_rate)] == [1, 3, 2]
+    for t, u in zip(s.trials, trials_from_intent(rec.intent, rec.sample_rate)):
+        assert t.onset_s == pytest.approx(u.onset_s) and t.release_s == pytest.approx(u.release_s)
+        i = int(round((t.onset_s + 0.5) * rec.sample_rate))  # on the hold plateau
+        assert s.activation[i] == pytest.approx(LevelConfig().band_centre(t.target))
+        assert rec.intent[i] == t.target
+    with pytest.raises(ValueError, match="'7' is not a band number"):
+        parse_pattern("1,7", 4)
+
+
+def test_score_counts_wrong_missed_and_late_selections():
+    trials = [Trial(1, 1.0, 3.0, 4.0), Trial(2, 6.0, 8.0, 9.0), Trial(3, 11.0, 13.0, 14.0)]
+    events = [IntentEvent(1.7, "select", 1), IntentEvent(4.1, "release", 1), IntentEvent(6.9, "select", 3)]
+    score = score_trials(trials, events, np.zeros(2000), 100.0, dwell_s=0.5)
+    assert [o.completed for o in score.outcomes] == [True, False, False]
+    assert score.wrong_selections == 1 and score.outcomes[2].selected == 0
+    assert score.completion_rate == pytest.approx(1 / 3)
+    assert score.latency_after_dwell_s == pytest.approx(0.2)
+    late = score_trials(trials[:1], [IntentEvent(17.0, "select", 1)], np.zeros(2000), 100.0, 0.5, timeout_s=15.0)
+    assert not late.outcomes[0].completed
+
+
+def test_level_decoder_meets_the_acceptance_at_20_db():
+    """Issue 7: ≥ 95 % correct at 20 dB, latency after the dwell below 300 ms (seeds unseen by the tuning)."""
+    result = evaluate_snr(20.0, [300, 301, 302], [1, 2, 3, 4] * 2)
+    assert result.accuracy >= 0.95
+    assert result.latency_median_s < 0.3 and result.latency_mean_s < 0.3
+
+
+def test_trainer_cli_writes_figures_and_score(tmp_path):
+    out = tmp_path / "trainer"
+    result = CliRunner().invoke(app, ["emg", "train", "--synthetic", "tip_pinch,power", "--out", str(out),
+                                      "--no-hand"])
+    assert result.exit_code == 0, result.output
+    for name in ("raw.png", "envelope.png", "decoded.png", "trials.csv", "score.json"):
+        assert (out / name).stat().st_size > 0
+    summary = json.loads((out / "score.json").read_text())
+    assert summary["score"]["trials"] == 2 and [e["band"] for e in summary["events"] if e["kind"] == "select"]
+
+
+def test_synth_then_train_from_file(tmp_path):
+    runner = CliRunner()
+    path = tmp_path / "s.csv"
+    assert runner.invoke(app, ["emg", "synth", "--pattern", "2", "--out", str(path)]).exit_code == 0
+    result = runner.invoke(app, ["emg", "train", "--input", str(path), "--out", str(tmp_path / "o"), "--no-hand",
+                                 "--live", "--speed", "0"])
+    assert result.exit_code == 0, result.output
+    assert "completion 100 % of 1 trials" in result.output
+
+
+@pytest.mark.parametrize("args, message", [(["--synthetic", "1", "--input", "x.csv"], "exactly one"),
+                                           (["--synthetic", "9"], "--synthetic"),
+                                           (["--synthetic", "1", "--dwell", "-1"], "--dwell"),
+                                           (["--synthetic", "1", "--rest", "a,b"], "--rest")])
+def test_trainer_cli_bad_arguments(tmp_path, args, message):
+    result = CliRunner().invoke(app, ["emg", "train", *args, "--out", str(tmp_path), "--no-hand"])
+    assert result.exit_code == 2 and message in result.output
+
+
+def test_reproduce_section_quick(tmp_path):
+    from limbsim.reproduce.emg import run
+
+    section = run(ReportContext(out_dir=tmp_path, quick=True))
+    assert not section.error
+    streaming = section.comparisons[0]
+    assert streaming.agrees is True
+    assert "| 20 |" in section.text and "| 5 |" in section.text
+    for name, _ in section.figures:
+        assert (tmp_path / name).stat().st_size > 0
