@@ -105,3 +105,14 @@ def test_reproduce_section_quick(tmp_path):
     assert "| 20 |" in section.text and "| 5 |" in section.text
     for name, _ in section.figures:
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_docs_example_runs(capsys):
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "emg.md").read_text()
+    (example,) = re.findall(r"```python\n(.*?)```", text, re.S)
+    exec(compile(example, "docs/emg.md", "exec"), {})
+    out = capsys.readouterr().out
+    assert "select  tripod" in out and "completion" in out and "motion onsets" in out
