@@ -40,6 +40,10 @@ Contact settings (:class:`ContactSettings`), chosen for grasps
   which MuJoCo's documentation recommends with elliptic cones to stop slip;
 - ``noslip_iterations``: a post-processing pass that removes residual slip of
   the soft contacts; 0 by default, 10 in the grasp scenes;
+- ``contact_timeconst`` (geom ``solref``): 1 ms in the grasp scenes instead of
+  MuJoCo's 20 ms, because MuJoCo scales contact stiffness with the effective
+  mass at the contact and gram-scale phalanges would otherwise sink into the
+  object;
 - robot geoms do not collide with each other (fingers pass through each
   other, as in the thesis, where the fingers do not touch), only with objects.
 """
@@ -88,6 +92,11 @@ class ContactSettings:
         Iterations of MuJoCo's no-slip post-processor (0 = off).
     friction : (3,) tuple
         Sliding, torsional and rolling friction of the robot's geoms.
+    contact_timeconst : float
+        Time constant of the soft contacts (geom ``solref``) [s], >= 2 timesteps.
+        MuJoCo scales a contact's stiffness with the effective mass at the
+        contact; at a gram-scale phalanx the default 0.02 s lets a finger sink
+        centimetres into an object, so the grasp scenes use 1 ms.
     """
 
     timestep: float = 2e-4
@@ -96,6 +105,7 @@ class ContactSettings:
     impratio: float = 10.0
     noslip_iterations: int = 0
     friction: tuple[float, float, float] = (1.0, 0.005, 0.0001)
+    contact_timeconst: float = 0.02
 
     def __post_init__(self):
         if not self.timestep > 0:
@@ -106,6 +116,9 @@ class ContactSettings:
             raise ValueError(f"cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
         if not self.impratio >= 1:
             raise ValueError(f"impratio must be >= 1, got {self.impratio}")
+        if not self.contact_timeconst >= 2 * self.timestep:
+            raise ValueError(f"contact_timeconst must be >= 2 timesteps ({2 * self.timestep} s), "
+                             f"got {self.contact_timeconst}")
         if self.noslip_iterations < 0:
             raise ValueError(f"noslip_iterations must be >= 0, got {self.noslip_iterations}")
 
@@ -175,7 +188,8 @@ class Mount:
         Mass of the mount body [kg]; its weight is compensated (``gravcomp``).
     attachments : tuple of SceneObject
         Fixed geometry carried by the mount (a palm), positions in the robot's
-        world frame; their `mass` is ignored.
+        world frame; their `mass` is ignored; like the robot's links they touch
+        objects but not the robot.
     """
 
     rotation: Sequence = ((1, 0, 0), (0, 1, 0), (0, 0, 1))
@@ -240,9 +254,10 @@ def _radius(mass: float, lengths: list[float], min_radius: float, max_radius: fl
     return float(np.clip(math.sqrt(mass / (NYLON_DENSITY * math.pi * total)), min_radius, max_radius))
 
 
-def _object_geom(parent: ET.Element, obj: SceneObject, pos, euler, with_mass: bool) -> ET.Element:
+def _object_geom(parent: ET.Element, obj: SceneObject, pos, euler, with_mass: bool,
+                 bits: dict = _OBJECT_BITS) -> ET.Element:
     attrs = dict(name=obj.name, type=obj.shape, size=_fmt(obj.size), pos=_fmt(pos), euler=_fmt(euler),
-                 rgba=_fmt(obj.rgba), friction=f"{obj.friction} 0.005 0.0001", **_OBJECT_BITS)
+                 rgba=_fmt(obj.rgba), friction=f"{obj.friction} 0.005 0.001", condim="6", **bits)
     if with_mass:
         attrs["mass"] = f"{obj.mass!r}"
     return ET.SubElement(parent, "geom", attrs)
@@ -301,6 +316,8 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
     ET.SubElement(root, "option", timestep=repr(settings.timestep), integrator=settings.integrator,
                   cone=settings.cone, impratio=repr(settings.impratio),
                   noslip_iterations=str(settings.noslip_iterations), gravity=_fmt(gravity))
+    default = ET.SubElement(root, "default")
+    ET.SubElement(default, "geom", solref=f"{settings.contact_timeconst!r} 1")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="960")
     asset = ET.SubElement(root, "asset")
@@ -325,7 +342,7 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
             ET.SubElement(robot_root, "joint", name=f"mount_{axis}", type="slide", axis=_fmt(local),
                           damping=repr(2 * math.sqrt(mount.kp * (mount.mass + 0.2))))
         for att in mount.attachments:
-            _object_geom(robot_root, att, att.pos, att.euler, with_mass=False)
+            _object_geom(robot_root, att, att.pos, att.euler, with_mass=False, bits=_ROBOT_BITS)
 
     children = _children(robot)
     radii = {}

@@ -15,7 +15,9 @@ the same torques as RNEA).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Sequence
 
 import mujoco
@@ -23,7 +25,9 @@ import numpy as np
 
 from ..control.base import Controller
 from ..control.trajectory import Reference
+from ..io import atomic_path
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
+from .result import SimulationResult
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -144,37 +148,54 @@ class Record:
 
     Attributes
     ----------
+    robot : str
+    joint_names : list of str
     t : (m,) ndarray
         Times [s].
     q, qd, tau : (m, n) ndarrays
         Joint positions, velocities and the torques applied from that tick on.
-    q_ref : (m, n) ndarray
-        The reference positions.
+    q_ref, qd_ref, qdd_ref : (m, n) ndarrays
+        The reference.
     qpos : (m, nq) ndarray
         MuJoCo's full configuration (robot, mount, free objects), for replay.
     touch : (m, k) ndarray
         Fingertip touch-sensor readings [N].
     bodies : dict of str to (m, 7) ndarray
         Position [m] and quaternion (w, x, y, z) of each watched body.
+    meta : dict
+        Run settings (engine, control period, scene); JSON-serialisable.
     """
 
+    robot: str
+    joint_names: list[str]
     t: np.ndarray
     q: np.ndarray
     qd: np.ndarray
     tau: np.ndarray
     q_ref: np.ndarray
+    qd_ref: np.ndarray
+    qdd_ref: np.ndarray
     qpos: np.ndarray
     touch: np.ndarray
     bodies: dict[str, np.ndarray] = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
 
-    def save(self, path) -> None:
-        """Write the record as NPZ (keys t, q, qd, tau, q_ref, qpos, touch, body_<name>)."""
-        from ..io import atomic_path
+    def to_result(self) -> SimulationResult:
+        """The joint-space part as a :class:`limbsim.sim.SimulationResult` (plots, CSV, metrics)."""
+        return SimulationResult(robot=self.robot, joint_names=list(self.joint_names), t=self.t, q=self.q,
+                                qd=self.qd, q_ref=self.q_ref, qd_ref=self.qd_ref, qdd_ref=self.qdd_ref,
+                                tau=self.tau, meta=dict(self.meta))
 
+    def save(self, path) -> Path:
+        """Write an NPZ that ``SimulationResult.load_npz`` reads, plus ``qpos``, ``touch``, ``body_<name>``."""
+        result = self.to_result()
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
-                np.savez(fh, t=self.t, q=self.q, qd=self.qd, tau=self.tau, q_ref=self.q_ref, qpos=self.qpos,
-                         touch=self.touch, **{f"body_{k}": v for k, v in self.bodies.items()})
+                np.savez_compressed(
+                    fh, robot=self.robot, joint_names=np.array(self.joint_names), meta=json.dumps(self.meta),
+                    qpos=self.qpos, touch=self.touch, **{f"body_{k}": v for k, v in self.bodies.items()},
+                    **{k: getattr(result, k) for k in ("t", "q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau")})
+        return Path(path)
 
 
 class CoSimulation:
@@ -250,7 +271,7 @@ class CoSimulation:
         plant, data = self.plant, self.plant.data
         ticks = int(round(duration / self.control_period))
         n = plant.robot.n
-        rec = {k: np.empty((ticks + 1, n)) for k in ("q", "qd", "tau", "q_ref")}
+        rec = {k: np.empty((ticks + 1, n)) for k in ("q", "qd", "tau", "q_ref", "qd_ref", "qdd_ref")}
         t_rec = np.empty(ticks + 1)
         qpos = np.empty((ticks + 1, plant.model.nq))
         touch = np.empty((ticks + 1, len(plant.tips)))
@@ -263,7 +284,8 @@ class CoSimulation:
             ref = self.reference(t)
             tau = self.controller.torque(t, q, qd, ref)
             t_rec[k] = t
-            rec["q"][k], rec["qd"][k], rec["tau"][k], rec["q_ref"][k] = q, qd, tau, ref.q
+            rec["q"][k], rec["qd"][k], rec["tau"][k] = q, qd, tau
+            rec["q_ref"][k], rec["qd_ref"][k], rec["qdd_ref"][k] = ref.q, ref.qd, ref.qdd
             qpos[k] = data.qpos
             touch[k] = plant.touch()
             for name, bid in self._watch.items():
@@ -279,4 +301,7 @@ class CoSimulation:
                 progress(k / ticks)
         if progress is not None:
             progress(1.0)
-        return Record(t=t_rec, qpos=qpos, touch=touch, bodies=bodies, **rec)
+        meta = {"engine": f"mujoco {mujoco.__version__}", "control_period": self.control_period,
+                "timestep": float(plant.model.opt.timestep), "controller": type(self.controller).__name__}
+        return Record(robot=plant.robot.name, joint_names=list(plant.robot.joint_names), t=t_rec, qpos=qpos,
+                      touch=touch, bodies=bodies, meta=meta, **rec)

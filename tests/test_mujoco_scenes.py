@@ -1,0 +1,72 @@
+"""Free-object grasps in MuJoCo (issue 6 acceptance): the object moves only through contacts."""
+
+import numpy as np
+import pytest
+
+from limbsim.sim.mujoco_scenes import grasp_metrics, make_scene, piecewise_rest
+from limbsim.sim.result import SimulationResult
+
+
+@pytest.fixture(scope="module")
+def hand_run():
+    scene = make_scene("hand9_grasp", quick=True)
+    return scene, scene.run()
+
+
+@pytest.fixture(scope="module")
+def arm_run():
+    scene = make_scene("arm15_glass", quick=True)
+    return scene, scene.run()
+
+
+def test_hand9_lifts_holds_and_puts_down_the_cylinder(hand_run):
+    scene, record = hand_run
+    hold = next(e - s for name, s, e in scene.phases if name == "hold")
+    assert hold >= 2.0
+    m = grasp_metrics(scene, record)
+    assert m.lift > 0.048          # the carriage lifts 5 cm; the cylinder follows within the slip budget
+    assert m.slip < 0.002          # relative to the hand, from the start of the lift to the put-down
+    assert abs(m.final_height) < 0.002 and m.tilt < 0.05   # back on the table, standing
+    assert m.grip_force > 0.1      # the fingertip sensors registered the grip
+
+
+def test_arm15_moves_the_glass_20_cm_and_puts_it_down_upright(arm_run):
+    scene, record = arm_run
+    m = grasp_metrics(scene, record)
+    assert m.lift > 0.04
+    assert 0.19 < m.travel < 0.21
+    assert m.tilt < 0.05 and abs(m.final_height) < 0.002
+    assert m.slip < 0.002
+
+
+def test_object_rests_before_contact(hand_run):
+    """Until the hand arrives, the cylinder stands still on the table (no spurious forces)."""
+    scene, record = hand_run
+    obj = record.bodies[scene.target]
+    before = record.t < 0.3
+    assert np.ptp(obj[before, :3], axis=0).max() < 2e-4
+
+
+def test_record_is_a_simulation_result(tmp_path, hand_run):
+    scene, record = hand_run
+    path = record.save(tmp_path / "grasp.npz")
+    result = SimulationResult.load_npz(path)
+    np.testing.assert_array_equal(result.q, record.q)
+    assert result.meta["scene"] == "hand9_grasp" and result.joint_names == scene.robot.joint_names
+    with np.load(path) as z:
+        assert z["qpos"].shape == (len(record.t), scene.plant.model.nq)
+
+
+def test_piecewise_rest_stops_at_every_point():
+    traj = piecewise_rest([0.0, 1.0, 3.0], [[0.0, 1.0], [2.0, 1.0], [2.0, -1.0]])
+    for t, q in ((0.0, [0, 1]), (1.0, [2, 1]), (3.0, [2, -1])):
+        ref = traj.evaluate(t)
+        np.testing.assert_allclose(ref.q, q, atol=1e-12)
+        np.testing.assert_allclose(ref.qd, 0.0, atol=1e-12)
+    with pytest.raises(ValueError, match="times and points"):
+        piecewise_rest([0.0], [[0.0]])
+
+
+def test_unknown_scene_is_named():
+    with pytest.raises(ValueError, match="hand9_grasp"):
+        make_scene("juggling")
