@@ -146,7 +146,11 @@ class ContactModel:
             placement = data.oMf[fid]
             offset = placement.rotation @ local
             twist = pin.getFrameVelocity(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            yield placement.translation + offset, twist.linear + np.cross(twist.angular, offset)
+            w = twist.angular
+            # ω × r written out: np.cross costs more than the whole kinematics pass here.
+            spin = np.array([w[1] * offset[2] - w[2] * offset[1], w[2] * offset[0] - w[0] * offset[2],
+                             w[0] * offset[1] - w[1] * offset[0]])
+            yield placement.translation + offset, twist.linear + spin
 
     def states(self, q, qd) -> list[ContactState]:
         """Every (point, surface) pair in contact at state (q, q̇), with its forces."""
