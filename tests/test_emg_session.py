@@ -7,7 +7,8 @@ import pytest
 from typer.testing import CliRunner
 
 from limbsim.cli.main import app
-from limbsim.emg import IntentEvent, LevelConfig, SyntheticConfig, level_session, parse_pattern, score_trials, synthesize_emg
+from limbsim.emg import (IntentEvent, LevelConfig, SyntheticConfig, level_session, parse_pattern, score_trials,
+                         synthesize_emg)
 from limbsim.emg.evaluation import evaluate_snr
 from limbsim.emg.scoring import trials_from_intent
 from limbsim.emg.synthetic import Trial

@@ -35,8 +35,8 @@ from scipy.io import wavfile
 
 from ..io import atomic_path
 
-__all__ = ["Recording", "RecordingError", "RecordingWarning", "read_recording", "read_csv", "read_wav",
-           "write_csv", "write_wav"]
+__all__ = ["Recording", "RecordingError", "RecordingWarning", "check_signal", "read_recording", "read_csv",
+           "read_wav", "write_csv", "write_wav"]
 
 INTENT_COLUMN = "intent"
 _MIN_CLIP_RUN = 3  # consecutive samples at the extreme value; a real signal repeats its extreme by chance ~never

@@ -169,7 +169,8 @@ def trials_from_intent(intent, sample_rate: float) -> list[Trial]:
     Examples
     --------
     >>> trials_from_intent([0, 0, 2, 2, 2, 0, -1, 0, 3, 0], 10.0)
-    [Trial(target=2, onset_s=0.2, hold_end_s=0.5, release_s=0.6), Trial(target=3, onset_s=0.8, hold_end_s=0.9, release_s=nan)]
+    [Trial(target=2, onset_s=0.2, hold_end_s=0.5, release_s=0.6),
+     Trial(target=3, onset_s=0.8, hold_end_s=0.9, release_s=nan)]
     """
     x = np.asarray(intent, dtype=int)
     change = np.flatnonzero(np.diff(x)) + 1

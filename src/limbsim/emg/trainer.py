@@ -22,8 +22,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Callable
 
-import numpy as np
-
 from ..io import atomic_write_text
 from .filters import ChainConfig
 from .hand_link import BAND_GRIPS, simulate_hand
