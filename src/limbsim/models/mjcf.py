@@ -320,6 +320,9 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
     ET.SubElement(default, "geom", solref=f"{settings.contact_timeconst!r} 1")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="960")
+    # Contact-force arrows at 5 mm per newton: a grip of a few newtons stays on screen.
+    ET.SubElement(visual, "map", force="0.005")
+    ET.SubElement(visual, "scale", forcewidth="0.02", contactwidth="0.05", contactheight="0.01")
     asset = ET.SubElement(root, "asset")
     ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
                   rgb1=".85 .85 .85", rgb2=".7 .7 .7")

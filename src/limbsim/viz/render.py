@@ -20,6 +20,7 @@ import importlib
 import os
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
@@ -28,7 +29,8 @@ import numpy as np
 
 from ..io import atomic_path
 
-__all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "save_png"]
+__all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "save_png", "frame_times",
+           "Motion", "motion_from_file"]
 
 #: Camera presets: azimuth and elevation [deg] around the scene's look-at point.
 CAMERAS = {
@@ -233,3 +235,97 @@ def save_png(path: str | Path, image: np.ndarray) -> Path:
     with atomic_path(path) as tmp:
         imageio.imwrite(tmp, image, format="PNG")
     return Path(path)
+
+
+@dataclass
+class Motion:
+    """A recorded motion ready to film: a MuJoCo model and its configurations over time.
+
+    Attributes
+    ----------
+    model : mujoco.MjModel
+    times : (m,) ndarray
+        [s].
+    qpos : (m, nq) ndarray
+    camera : dict
+        ``lookat`` and ``distance`` for :class:`OffscreenRenderer` (may be empty).
+    scene : str or None
+        The MuJoCo scene the record comes from, if any.
+    """
+
+    model: mujoco.MjModel
+    times: np.ndarray
+    qpos: np.ndarray
+    camera: dict
+    scene: str | None = None
+
+
+def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
+    """Read a limbsim result file (joint positions over time) for replay as a video.
+
+    Parameters
+    ----------
+    path : str or Path
+        An NPZ written by ``SimulationResult.save_npz`` (Pinocchio runs) or by a
+        MuJoCo scene's ``Record.save`` (then the whole scene is replayed), or a
+        CSV of ``SimulationResult.save_csv`` (columns ``t`` and ``q_<joint>``).
+    robot : str, optional
+        Robot name or description file; needed for a CSV, which does not name it.
+
+    Returns
+    -------
+    Motion
+
+    Raises
+    ------
+    ValueError
+        If the file is not such a result, naming what is missing.
+    """
+    import json
+
+    from ..models.mjcf import build_mujoco_model
+    from ..robot import load
+    from ..sim.mujoco_sim import MujocoPlant
+
+    path = Path(path)
+    if path.suffix.lower() == ".npz":
+        with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in ("t", "q", "robot") if k not in z]
+            if missing:
+                raise ValueError(f"{path.name}: not a limbsim result (missing {', '.join(missing)})")
+            meta = json.loads(str(z["meta"])) if "meta" in z else {}
+            times, q, name = z["t"], z["q"], str(z["robot"])
+            qpos = z["qpos"] if "qpos" in z else None
+        if qpos is not None and "scene" in meta:
+            from ..sim.mujoco_scenes import make_scene
+
+            scene = make_scene(meta["scene"], quick=bool(meta.get("quick", False)))
+            if scene.plant.model.nq != qpos.shape[1]:
+                raise ValueError(f"{path.name}: qpos does not fit scene {meta['scene']!r}")
+            return Motion(scene.plant.model, times, qpos,
+                          dict(lookat=scene.camera["lookat"], distance=scene.camera["distance"]), meta["scene"])
+        robot = robot or name
+    elif path.suffix.lower() == ".csv":
+        if robot is None:
+            raise ValueError("robot: a CSV result does not name its robot; give it")
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().strip().split(",")
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        times, q = table[:, 0], None
+        header_q = [h for h in header if h.startswith("q_") and not h.startswith("q_ref")]
+        columns = {h[2:]: i for i, h in enumerate(header) if h in header_q}
+    else:
+        raise ValueError(f"path must be a .npz or .csv result, got {path.name!r}")
+    plant_robot = load(robot)
+    if q is None:
+        missing = [j for j in plant_robot.joint_names if j not in columns]
+        if missing:
+            raise ValueError(f"{path.name}: no q columns for joints {missing}")
+        q = table[:, [columns[j] for j in plant_robot.joint_names]]
+    if q.ndim != 2 or q.shape[1] != plant_robot.n or len(q) != len(times):
+        raise ValueError(f"{path.name}: q must be (m, {plant_robot.n}) with one row per time, got {q.shape}")
+    model = build_mujoco_model(plant_robot, floor=False)
+    index = MujocoPlant(plant_robot, model).qpos_index
+    qpos = np.zeros((len(times), model.nq))
+    qpos[:, index] = q
+    return Motion(model, np.asarray(times, float), qpos, {})

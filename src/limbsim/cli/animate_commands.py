@@ -1,0 +1,99 @@
+"""``limbsim animate``: film a MuJoCo grasp scene, or replay any result file, as MP4 or GIF."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from .common import console, fail
+from .main import app
+
+
+@app.command()
+def animate(
+    scene: str = typer.Argument(None, help="Scene to simulate in MuJoCo and film: hand9_grasp, arm15_glass."),
+    out: Path = typer.Option(..., "--out", "-o", help="Video file to write (.mp4 or .gif)."),
+    replay: Path = typer.Option(None, "--replay", help="Film this result file (.npz or .csv, q over time) "
+                                                       "instead of simulating a scene."),
+    robot: str = typer.Option(None, "--robot", help="Robot of a --replay CSV (NPZ files name theirs)."),
+    fps: float = typer.Option(30.0, "--fps", help="Frames per second."),
+    camera: str = typer.Option("iso", "--camera", help="Camera preset: front, side, top, iso."),
+    width: int = typer.Option(640, "--width", help="Frame width [px]."),
+    height: int = typer.Option(480, "--height", help="Frame height [px]."),
+    forces: bool = typer.Option(False, "--forces", help="Draw contact forces as arrows."),
+    stills: Path = typer.Option(None, "--stills", help="Also write one PNG per phase into this directory."),
+    record: Path = typer.Option(None, "--record", help="Also save the scene's run as NPZ (replayable)."),
+    quick: bool = typer.Option(False, "--quick", help="Shorter scene phases."),
+) -> None:
+    """Render a scene or a recorded motion headlessly (EGL, OSMesa fallback) with a progress bar."""
+    from ..sim.mujoco_scenes import SCENES, make_scene
+    from ..viz import render
+
+    if (scene is None) == (replay is None):
+        fail(f"SCENE: give a scene ({', '.join(SCENES)}) or --replay FILE, not both or neither")
+    if out.suffix.lower() not in (".mp4", ".gif"):
+        fail(f"--out: must end in .mp4 or .gif, got {out.name!r}")
+    if camera not in render.CAMERAS:
+        fail(f"--camera: must be one of {', '.join(render.CAMERAS)}, got {camera!r}")
+    if not fps > 0 or width < 16 or height < 16:
+        fail(f"--fps must be > 0 and --width/--height >= 16, got {fps}, {width}, {height}")
+    if scene is not None and scene not in SCENES:
+        fail(f"SCENE: unknown scene {scene!r}; scenes are {', '.join(SCENES)}")
+    if replay is not None and not replay.is_file():
+        fail(f"--replay: no such file {str(replay)!r}")
+    try:
+        backend = render.gl_backend()
+    except RuntimeError as exc:
+        fail(str(exc), code=1)
+
+    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+               TimeElapsedColumn())
+    with Progress(*columns, console=console) as bar:
+        phases = []
+        if scene is not None:
+            built = make_scene(scene, quick=quick)
+            task = bar.add_task(f"simulating {scene} in MuJoCo", total=1.0)
+            run = built.run(progress=lambda f: bar.update(task, completed=f))
+            if record is not None:
+                run.save(record)
+            motion = render.Motion(built.plant.model, run.t, run.qpos,
+                                   dict(lookat=built.camera["lookat"], distance=built.camera["distance"]), scene)
+            phases = built.phases
+        else:
+            try:
+                motion = render.motion_from_file(replay, robot)
+            except (ValueError, FileNotFoundError) as exc:
+                fail(f"--replay: {exc}")
+        try:
+            renderer = render.OffscreenRenderer(motion.model, width, height, camera=camera, contact_forces=forces,
+                                                **motion.camera)
+        except ValueError as exc:
+            fail(f"--width/--height: {exc}")
+        with renderer:
+            task = bar.add_task(f"rendering ({backend})", total=1.0)
+            frames = render.render_states(renderer, motion.qpos, motion.times, fps,
+                                          progress=lambda f: bar.update(task, completed=f))
+            count = render.write_video(out, frames, fps)
+            written = _phase_stills(renderer, motion, phases, stills) if stills is not None else []
+    console.print(f"wrote [bold]{out}[/]: {count} frames of {width}x{height} at {fps:g} fps"
+                  + (f", {len(written)} stills in {stills}" if written else ""))
+
+
+def _phase_stills(renderer, motion, phases, directory: Path) -> list[Path]:
+    """One PNG at the middle of every phase (the whole motion's middle when there are none)."""
+    import mujoco
+    import numpy as np
+
+    from ..viz.render import save_png
+
+    moments = [(name, 0.5 * (start + end)) for name, start, end in phases] or [("middle", motion.times.mean())]
+    data = mujoco.MjData(motion.model)
+    paths = []
+    for k, (name, t) in enumerate(moments):
+        row = int(np.clip(np.searchsorted(motion.times, t), 0, len(motion.times) - 1))
+        data.qpos[:] = motion.qpos[row]
+        mujoco.mj_forward(motion.model, data)
+        paths.append(save_png(directory / f"{k:02d}_{name}.png", renderer.render(data)))
+    return paths
