@@ -98,20 +98,17 @@ def regressor(robot, q, qd, qdd, friction: bool = True) -> np.ndarray:
     kinds = _kinds(friction)
     rigid = pin.computeJointTorqueRegressor(robot.model, robot.data, np.asarray(q, float),
                                             np.asarray(qd, float), np.asarray(qdd, float))
-    n = robot.n
-    W = np.zeros((n, n * len(kinds)))
-    for k in range(n):
-        block = rigid[:, _RIGID * k:_RIGID * (k + 1)]
-        for c, kind in enumerate(kinds):
-            col = k * len(kinds) + c
-            if kind in _FROM_PINOCCHIO:
-                W[:, col] = block[:, _FROM_PINOCCHIO[kind]]
-            elif kind == "IA":
-                W[k, col] = qdd[k]
-            elif kind == "FV":
-                W[k, col] = qd[k]
-            else:
-                W[k, col] = np.sign(qd[k])
+    n, per = robot.n, len(kinds)
+    W = np.zeros((n, n * per))
+    rigid_cols = [c for c, kind in enumerate(kinds) if kind in _FROM_PINOCCHIO]
+    source = [_FROM_PINOCCHIO[kinds[c]] for c in rigid_cols]
+    W.reshape(n, n, per)[:, :, rigid_cols] = rigid.reshape(n, n, _RIGID)[:, :, source]
+    # Rotor inertia and friction act on their own joint only.
+    diagonal = np.arange(n)
+    extra = {"IA": np.asarray(qdd, float), "FV": np.asarray(qd, float), "FS": np.sign(qd)}
+    for c, kind in enumerate(kinds):
+        if kind in extra:
+            W[diagonal, diagonal * per + c] = extra[kind]
     return W
 
 

@@ -1,0 +1,312 @@
+"""Identification of the base parameters from joint torques (the use seed 002 §3.1 names for them).
+
+The steps of Khalil & Dombre (2002, ch. 12) and Swevers et al. (1997):
+
+1. **Excitation**: each joint follows a finite Fourier series
+   ``q_j(t) = c_j + h_j s_j(t)``, ``s_j = Σ_l (a_jl sin(l ω_f t) − b_jl cos(l ω_f t)) / (l ω_f)``
+   normalised to ``max |s_j| = 1``, with c_j the middle of the joint range and
+   h_j a fraction of its half-width, so the trajectory stays within the limits
+   by construction; the coefficients minimise the condition number of the base
+   regressor stacked along the trajectory.
+2. **Measurements**: the model's torques plus Gaussian noise of standard
+   deviation ``noise · RMS(Γ_j)`` on each joint.
+3. **Weighted least squares**: ordinary least squares gives each joint's
+   residual variance σ_j²; rows are weighted by 1/σ_j and solved again, with
+   covariance ``(WᵀΣ⁻¹W)⁻¹`` and 95 % intervals ±1.96 σ.
+4. **Validation**: the estimate predicts the torques of a fresh excitation.
+
+Optionally the standard parameters are estimated *physically consistent*: each
+link's pseudo-inertia matrix is written as ``L Lᵀ`` (log-Cholesky), which keeps
+masses positive and inertia tensors positive definite and satisfying the
+triangle inequality, and rotor inertias as ``exp``; the unidentifiable
+directions are pulled weakly toward a prior (e.g. CAD values).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+
+from .base_parameters import BaseParameters, base_parameters, regressor, standard_parameters
+
+__all__ = [
+    "FourierExcitation",
+    "optimise_excitation",
+    "simulate_measurements",
+    "Estimate",
+    "weighted_least_squares",
+    "relative_rms_error",
+    "predict",
+    "physically_consistent_estimate",
+]
+
+
+@dataclass
+class FourierExcitation:
+    """A finite Fourier series trajectory within joint limits.
+
+    Attributes
+    ----------
+    a, b : (n, harmonics) ndarray
+        Sine and cosine coefficients of the normalised shapes.
+    center, half_range : (n,) ndarray
+        ``q = center + half_range · s(t)`` [rad].
+    frequency : float
+        Fundamental frequency ω_f / 2π [Hz]; the period is 1/frequency.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    center: np.ndarray
+    half_range: np.ndarray
+    frequency: float
+
+    @classmethod
+    def random(cls, robot, harmonics: int = 5, frequency: float = 0.2, fill: float = 0.8,
+               rng: np.random.Generator | None = None) -> "FourierExcitation":
+        """Random coefficients; the trajectory spans `fill` of each joint's range."""
+        rng = np.random.default_rng() if rng is None else rng
+        lo, hi = robot.q_min, robot.q_max
+        return cls(rng.normal(size=(robot.n, harmonics)), rng.normal(size=(robot.n, harmonics)),
+                   (lo + hi) / 2, fill * (hi - lo) / 2, frequency)
+
+    def _raw(self, t: np.ndarray):
+        w = 2 * np.pi * self.frequency
+        l = np.arange(1, self.a.shape[1] + 1)
+        arg = w * np.outer(t, l)                                 # (T, H)
+        s = (np.sin(arg) @ (self.a / (w * l)).T) - (np.cos(arg) @ (self.b / (w * l)).T)
+        sd = np.cos(arg) @ self.a.T + np.sin(arg) @ self.b.T
+        sdd = (-np.sin(arg) * (w * l)) @ self.a.T + (np.cos(arg) * (w * l)) @ self.b.T
+        return s, sd, sdd
+
+    def _scale(self) -> np.ndarray:
+        """1 / max|s_j| over a period, so the shapes span exactly ±half_range."""
+        t = np.linspace(0, 1 / self.frequency, 400, endpoint=False)
+        s, _, _ = self._raw(t)
+        s = s - s.mean(axis=0)
+        return 1.0 / np.maximum(np.abs(s).max(axis=0), 1e-12)
+
+    def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, q̈ at times `t` [s]; each (T, n)."""
+        t = np.atleast_1d(np.asarray(t, float))
+        grid = np.linspace(0, 1 / self.frequency, 400, endpoint=False)
+        mean = self._raw(grid)[0].mean(axis=0)
+        s, sd, sdd = self._raw(t)
+        k = self._scale() * self.half_range
+        return self.center + k * (s - mean), k * sd, k * sdd
+
+    def samples(self, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`count` states evenly over one period."""
+        return self(np.linspace(0, 1 / self.frequency, count, endpoint=False))
+
+
+def _base_regressor(robot, base: BaseParameters, q, qd, qdd) -> np.ndarray:
+    """Rows of the base regressor W_b (W χ = W_b χ_b) stacked over states; (T·n, r)."""
+    return np.vstack([regressor(robot, a, b, c, friction=False)[:, base.base_indices] for a, b, c in zip(q, qd, qdd)])
+
+
+def optimise_excitation(robot, base: BaseParameters, harmonics: int = 5, frequency: float = 0.2,
+                        samples: int = 60, iterations: int = 300, restarts: int = 3,
+                        rng: np.random.Generator | None = None) -> tuple[FourierExcitation, float]:
+    """Fourier coefficients minimising cond(W_b) along the trajectory (Nelder–Mead, random restarts).
+
+    Returns
+    -------
+    (FourierExcitation, float)
+        The best excitation and its condition number (columns scaled to unit norm,
+        so the number measures the excitation, not the parameters' units).
+    """
+    rng = np.random.default_rng(0) if rng is None else rng
+    template = FourierExcitation.random(robot, harmonics, frequency, rng=rng)
+    shape = template.a.shape
+
+    def build(x):
+        return FourierExcitation(x[: x.size // 2].reshape(shape), x[x.size // 2:].reshape(shape),
+                                 template.center, template.half_range, frequency)
+
+    def cost(x):
+        W = _base_regressor(robot, base, *build(x).samples(samples))
+        W = W / np.maximum(np.linalg.norm(W, axis=0), 1e-300)
+        return np.log(np.linalg.cond(W))
+
+    best = None
+    for _ in range(restarts):
+        x0 = rng.normal(size=2 * template.a.size)
+        res = scipy.optimize.minimize(cost, x0, method="Nelder-Mead",
+                                      options={"maxfev": iterations, "xatol": 1e-3, "fatol": 1e-4})
+        if best is None or res.fun < best.fun:
+            best = res
+    return build(best.x), float(np.exp(best.fun))
+
+
+def simulate_measurements(robot, q, qd, qdd, noise: float = 0.01, rng: np.random.Generator | None = None):
+    """Torques of the robot's model with Gaussian noise of ``noise · RMS(Γ_j)`` per joint.
+
+    Returns
+    -------
+    (tau_measured, tau_true) : (T, n) ndarrays [N·m]
+    """
+    rng = np.random.default_rng() if rng is None else rng
+    if noise < 0:
+        raise ValueError(f"noise must be >= 0, got {noise}")
+    tau = np.array([robot.inverse_dynamics(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    sigma = noise * np.sqrt(np.mean(tau ** 2, axis=0))
+    return tau + rng.normal(size=tau.shape) * sigma, tau
+
+
+@dataclass
+class Estimate:
+    """Weighted least-squares estimate of the base parameters.
+
+    Attributes
+    ----------
+    values : (r,) ndarray
+    std : (r,) ndarray
+        Standard deviations from the covariance ``(WᵀΣ⁻¹W)⁻¹``.
+    joint_sigma : (n,) ndarray
+        Estimated noise standard deviation of each joint's torque [N·m].
+    condition : float
+        Condition number of the weighted regressor (columns scaled).
+    """
+
+    values: np.ndarray
+    std: np.ndarray
+    joint_sigma: np.ndarray
+    condition: float
+
+    def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper confidence bounds (normal quantile; thousands of rows)."""
+        from scipy.stats import norm
+
+        z = norm.ppf(0.5 + level / 2)
+        return self.values - z * self.std, self.values + z * self.std
+
+
+def weighted_least_squares(robot, base: BaseParameters, q, qd, qdd, tau) -> Estimate:
+    """Base parameters from measured torques `tau` (T, n) along states (T, n) each.
+
+    Examples
+    --------
+    >>> import numpy as np, limbsim
+    >>> from limbsim.dynamics.base_parameters import base_parameters, standard_parameters
+    >>> hand = limbsim.load("hand9")
+    >>> bp = base_parameters(hand, states=60)
+    >>> traj = FourierExcitation.random(hand, rng=np.random.default_rng(1))
+    >>> q, qd, qdd = traj.samples(200)
+    >>> tau, _ = simulate_measurements(hand, q, qd, qdd, noise=0.0)
+    >>> est = weighted_least_squares(hand, bp, q, qd, qdd, tau)
+    >>> bool(np.allclose(est.values, bp.values(standard_parameters(hand, friction=False)), rtol=1e-6, atol=1e-12))
+    True
+    """
+    q, qd, qdd, tau = (np.atleast_2d(np.asarray(a, float)) for a in (q, qd, qdd, tau))
+    W = _base_regressor(robot, base, q, qd, qdd)
+    y = tau.reshape(-1)
+    n = robot.n
+    rows, r = W.shape
+    # OLS first, for each joint's residual variance.
+    theta, *_ = np.linalg.lstsq(W, y, rcond=None)
+    residual = (y - W @ theta).reshape(-1, n)
+    dof = max(rows - r, 1)
+    sigma = np.sqrt(np.sum(residual ** 2, axis=0) / (dof / n))
+    floor = 1e-12 * max(np.abs(tau).max(), 1e-300)
+    sigma = np.maximum(sigma, floor)
+    weights = np.tile(1.0 / sigma, len(q))
+    Ww, yw = W * weights[:, None], y * weights
+    theta, *_ = np.linalg.lstsq(Ww, yw, rcond=None)
+    scale = np.linalg.norm(Ww, axis=0)
+    Ws = Ww / scale
+    variance = np.sum((yw - Ww @ theta) ** 2) / dof  # ≈ 1 when the weights are right
+    cov = variance * np.linalg.inv(Ws.T @ Ws) / np.outer(scale, scale)
+    return Estimate(theta, np.sqrt(np.diag(cov)), sigma, float(np.linalg.cond(Ws)))
+
+
+def relative_rms_error(predicted, reference) -> float:
+    """``‖predicted − reference‖ / ‖reference‖`` over all samples and joints."""
+    predicted, reference = np.asarray(predicted, float), np.asarray(reference, float)
+    return float(np.linalg.norm(predicted - reference) / np.linalg.norm(reference))
+
+
+def predict(robot, base: BaseParameters, values, q, qd, qdd) -> np.ndarray:
+    """Torques W_b χ_b along states; (T, n)."""
+    return (_base_regressor(robot, base, q, qd, qdd) @ values).reshape(len(q), robot.n)
+
+
+# -- physically consistent estimate ------------------------------------------------------
+
+def _pseudo_inertia(chi10: np.ndarray) -> np.ndarray:
+    """4×4 pseudo-inertia [[Σ, h], [hᵀ, m]] of one link (Σ = tr(I)/2·1 − I about the origin)."""
+    xx, xy, xz, yy, yz, zz, mx, my, mz, m = chi10
+    inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    out = np.zeros((4, 4))
+    out[:3, :3] = np.trace(inertia) / 2 * np.eye(3) - inertia
+    out[:3, 3] = out[3, :3] = (mx, my, mz)
+    out[3, 3] = m
+    return out
+
+
+def _from_pseudo(P: np.ndarray) -> np.ndarray:
+    sigma = P[:3, :3]
+    inertia = np.trace(sigma) * np.eye(3) - sigma
+    return np.array([inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1], inertia[1, 2], inertia[2, 2],
+                     P[0, 3], P[1, 3], P[2, 3], P[3, 3]])
+
+
+_TRIL = np.tril_indices(4)
+
+
+def _to_theta(chi: np.ndarray, n: int) -> np.ndarray:
+    out = []
+    for j in range(n):
+        block = chi[11 * j: 11 * (j + 1)]
+        P = _pseudo_inertia(block[:10]) + 1e-12 * np.eye(4)
+        L = np.linalg.cholesky(P)
+        L[np.diag_indices(4)] = np.log(np.diag(L))
+        out += list(L[_TRIL]) + [np.log(max(block[10], 1e-14))]
+    return np.array(out)
+
+
+def _to_chi(theta: np.ndarray, n: int) -> np.ndarray:
+    out = []
+    per = len(_TRIL[0]) + 1
+    for j in range(n):
+        t = theta[per * j: per * (j + 1)]
+        L = np.zeros((4, 4))
+        L[_TRIL] = t[:-1]
+        L[np.diag_indices(4)] = np.exp(np.diag(L))
+        out += list(_from_pseudo(L @ L.T)) + [np.exp(t[-1])]
+    return np.array(out)
+
+
+def physically_consistent_estimate(robot, base: BaseParameters, q, qd, qdd, tau, prior: np.ndarray,
+                                   prior_weight: float = 1e-3, joint_sigma: np.ndarray | None = None) -> np.ndarray:
+    """Standard parameters (n·11,) that fit the torques and are physically consistent.
+
+    Parameters
+    ----------
+    prior : (n·11,) ndarray
+        Standard parameters the unidentifiable directions are pulled toward
+        (CAD values); it must itself be physically consistent.
+    prior_weight : float
+        Weight of the prior relative to the (whitened) torque residuals.
+    joint_sigma : (n,) ndarray, optional
+        Torque noise per joint (from :func:`weighted_least_squares`); default 1.
+
+    Returns
+    -------
+    (n·11,) ndarray
+        Positive masses and rotor inertias, pseudo-inertias positive definite.
+    """
+    n = robot.n
+    W = np.vstack([regressor(robot, a, b, c, friction=False) for a, b, c in zip(q, qd, qdd)])
+    sigma = np.ones(n) if joint_sigma is None else np.asarray(joint_sigma, float)
+    weights = np.tile(1.0 / sigma, len(q))
+    Ww, yw = W * weights[:, None], np.asarray(tau, float).reshape(-1) * weights
+    theta0 = _to_theta(np.asarray(prior, float), n)
+
+    def residual(theta):
+        return np.concatenate([Ww @ _to_chi(theta, n) - yw, np.sqrt(prior_weight) * (theta - theta0)])
+
+    res = scipy.optimize.least_squares(residual, theta0, method="trf", x_scale="jac", max_nfev=200)
+    return _to_chi(res.x, n)
