@@ -117,3 +117,27 @@ def test_docs_example_runs(capsys):
     exec(compile(example, "docs/emg.md", "exec"), {})
     out = capsys.readouterr().out
     assert "select  tripod" in out and "completion" in out and "motion onsets" in out
+
+
+def test_two_site_from_two_channel_emg():
+    """Flexor/extensor EMG → streaming chain → per-channel calibration → two-site decoder."""
+    from limbsim.emg import Calibration, ChainConfig, EnvelopeStream, decode_two_site
+
+    fs = 2000.0
+    seg = lambda a, s: np.full(int(s * fs), a)
+    flexor = np.r_[seg(0, 3), seg(1, 1), seg(0, 1), seg(0.6, 1.0), seg(0, 1), seg(0.7, 0.6), seg(0, 1)]
+    extensor = np.r_[seg(0, 3), seg(0, 1), seg(1, 1), seg(0.0, 1.0), seg(0, 1), seg(0.7, 0.6), seg(0, 1)]
+    emg = synthesize_emg(np.column_stack([flexor, extensor * 0.5]), SyntheticConfig(snr_db=20),
+                         np.random.default_rng(5))  # the extensor site is half as strong
+    stream = EnvelopeStream(ChainConfig(sample_rate=fs), 2)
+    env = np.vstack([stream.process(emg[i:i + 100]) for i in range(0, emg.shape[0], 100)])
+    cal = Calibration(rest=np.sqrt(np.mean(env[int(0.5 * fs):int(2.5 * fs)] ** 2, axis=0)),
+                      mvc=np.array([np.sqrt(np.mean(env[int(3.3 * fs):int(4 * fs), 0] ** 2)),
+                                    np.sqrt(np.mean(env[int(4.3 * fs):int(5 * fs), 1] ** 2))]))
+    assert cal.mvc[1] == pytest.approx(0.5 * cal.mvc[0], rel=0.15)
+    d = decode_two_site(cal.normalise(env), fs)
+    closing = int(6.9 * fs)
+    assert d.closure[int(4.9 * fs)] == 0.0                   # the extensor MVC opened it fully
+    assert d.closure[closing] > 0.5                          # the flexor contraction closed the hand
+    assert [(e.kind, e.band) for e in d.events] == [("switch", 2)]
+    assert 7.0 < d.events[0].time_s < 7.3                  # the co-contraction at 7 s switched the grip

@@ -79,6 +79,11 @@ def run(ctx: ReportContext) -> Section:
     results = [evaluate_snr(snr, seeds, targets, levels, progress=lambda m: ctx.progress(f"emg: {m}"))
                for snr in SNRS_DB]
 
+    proportional = LevelConfig(spacing="proportional")
+    alternative = [evaluate_snr(snr, seeds, targets, proportional,
+                                progress=lambda m: ctx.progress(f"emg (proportional bands): {m}"))
+                   for snr in (SNRS_DB[0], SNRS_DB[-1])]
+
     ctx.progress("emg: hand9 performing the decoded grips")
     session = level_session([4] if ctx.quick else [1, 4], seed=200)
     rec = session.recording
@@ -108,6 +113,12 @@ def run(ctx: ReportContext) -> Section:
         comparisons.append(Comparison(
             f"selection accuracy / mean latency after dwell at {r.snr_db:g} dB", "— (no thesis value)",
             f"{100 * r.accuracy:.1f} % / {r.latency_mean_s:.3f} s"))
+    for r in alternative:
+        comparisons.append(Comparison(
+            f"proportional band spacing: accuracy / mean latency after dwell at {r.snr_db:g} dB",
+            "thesis: equal bands (the default above)", f"{100 * r.accuracy:.1f} % / {r.latency_mean_s:.3f} s",
+            None, "bands as wide as their level: fewer dwell restarts at the top, a narrow band 1 that noise "
+                  "fills at low SNR"))
     if motion:
         comparisons.append(Comparison(
             "hand9: intent onset → motion onset, minus the dwell [s] (computed torque, Table 2.2 gains)",
