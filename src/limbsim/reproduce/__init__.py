@@ -16,4 +16,5 @@ SECTIONS: dict[str, str] = {
     "geometric": "limbsim.reproduce.geometric:run",
     "position_control": "limbsim.reproduce.position_control:run",
     "emg": "limbsim.reproduce.emg:run",
+    "cdmit": "limbsim.reproduce.cdmit:run",
 }

@@ -1,0 +1,107 @@
+"""Step-response metrics and loop margins, computed directly from samples.
+
+python-control's ``step_info`` can fail or mislead on loops whose controller has a very
+fast pole, so the metrics here are computed from a simulated response: overshoot over
+the final (reference) value, 2 % settling time, 10–90 % rise time, peak voltage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+__all__ = ["StepMetrics", "step_metrics", "loop_report"]
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Metrics of one response to a reference step of size `reference`.
+
+    Attributes
+    ----------
+    overshoot : float
+        max(y)/reference − 1, in per cent (0 when y never exceeds the reference).
+    settling_time : float
+        Last time |y − reference| > 2 % of the reference [s]; inf if never settled.
+    rise_time : float
+        From 10 % to 90 % of the reference [s]; inf if 90 % is never reached.
+    peak_voltage : float
+        max |u| [V] (nan when u is not given).
+    final_error : float
+        |reference − y| at the last sample [m].
+    """
+
+    overshoot: float
+    settling_time: float
+    rise_time: float
+    peak_voltage: float
+    final_error: float
+
+    def meets(self, overshoot: float = 5.0, settling: float = 0.3, voltage: float = 5.0) -> bool:
+        """True when overshoot < `overshoot` %, settling ≤ `settling` s and |u| ≤ `voltage` V."""
+        return bool(self.overshoot < overshoot and self.settling_time <= settling
+                    and self.peak_voltage <= voltage + 1e-9)
+
+
+def step_metrics(t, y, reference: float, u=None, band: float = 0.02) -> StepMetrics:
+    """Metrics of a response y(t) to a reference step from 0 to `reference`.
+
+    Examples
+    --------
+    >>> t = np.linspace(0, 5, 5001)
+    >>> m = step_metrics(t, 1 - np.exp(-t), 1.0)
+    >>> round(m.settling_time, 2), m.overshoot
+    (3.91, 0.0)
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if t.shape != y.shape or t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t and y must be 1-D arrays of the same length ≥ 2, got {t.shape} and {y.shape}")
+    if reference == 0 or not np.isfinite(reference):
+        raise ValueError(f"reference must be a non-zero finite number, got {reference!r}")
+    if not np.all(np.isfinite(y)):
+        return StepMetrics(np.inf, np.inf, np.inf, np.inf if u is None else float(np.nanmax(np.abs(u))), np.inf)
+    yn = y / reference
+    overshoot = max(0.0, float(np.max(yn) - 1.0) * 100.0)
+    outside = np.nonzero(np.abs(yn - 1.0) > band)[0]
+    if outside.size == 0:
+        settling = float(t[0])
+    elif outside[-1] == t.size - 1:
+        settling = np.inf
+    else:
+        settling = float(t[outside[-1] + 1])
+    i10 = np.argmax(yn >= 0.1) if np.any(yn >= 0.1) else None
+    i90 = np.argmax(yn >= 0.9) if np.any(yn >= 0.9) else None
+    rise = float(t[i90] - t[i10]) if i10 is not None and i90 is not None else np.inf
+    peak_u = float(np.max(np.abs(u))) if u is not None else float("nan")
+    return StepMetrics(overshoot, settling, rise, peak_u, float(abs(reference - y[-1])))
+
+
+def loop_report(G, K) -> dict[str, float]:
+    """Margins of the loop L = G·K: gain margin [dB], phase margin [deg], their
+    frequencies [rad/s], the peaks of |S| and |T|, the largest real part of the closed-loop
+    poles (after cancelling exact pole-zero pairs) and whether the closed loop is stable.
+
+    Examples
+    --------
+    >>> r = loop_report(control.tf([1.0], [1.0, 1.0, 0.0]), control.tf([2.0], [1.0]))
+    >>> r["stable"], round(r["phase_margin_deg"], 1)
+    (True, 38.7)
+    """
+    L = control.series(K, G)
+    gm, pm, wcg, wcp = _margins(L)
+    S = control.feedback(1, L)
+    T = control.feedback(L, 1)
+    w = np.logspace(-3, 5, 4000)
+    peak_s = float(np.max(np.abs(control.frequency_response(S, w).complex)))
+    peak_t = float(np.max(np.abs(control.frequency_response(T, w).complex)))
+    max_real = float(np.max(np.real(control.poles(control.minreal(T, verbose=False)))))
+    return {"gain_margin_db": gm, "phase_margin_deg": pm, "w_gain": wcg, "w_phase": wcp,
+            "peak_S": peak_s, "peak_T": peak_t, "max_pole_real": max_real, "stable": max_real < 0}
+
+
+def _margins(L):
+    gm, pm, _sm, wcg, wcp, _wsm = control.stability_margins(L)
+    gm_db = float(20 * np.log10(gm)) if np.isfinite(gm) and gm > 0 else float("inf")
+    return gm_db, float(pm), float(wcg), float(wcp)

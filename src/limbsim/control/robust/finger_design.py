@@ -1,0 +1,165 @@
+"""The CDMIT I finger's position controllers, designed and evaluated end to end.
+
+:func:`design` linearises the finger at rest, synthesises the H∞ controller for a
+weight set, reduces it by balanced truncation, discretises it, and evaluates it on the
+nonlinear finger for the thesis's references (1.7 cm, 2.15 cm) with friction −50 %, 0,
++50 %. :func:`monte_carlo` draws friction, masses and motor constants.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from ...linkage.dynamics import FingerDynamics
+from ...linkage.linearise import linearise
+from ...linkage.simulate import Draws, FingerTables, SimConfig, simulate
+from .analysis import StepMetrics, loop_report, step_metrics
+from .discrete import DiscreteController
+from .hinf import THESIS_WEIGHTS, Weights, reduce_controller, synthesise
+from .pid import tune_pid
+
+__all__ = ["TUNED_WEIGHTS", "REFERENCES", "FRICTION_CASES", "FingerDesign", "design", "design_pid",
+           "evaluate", "monte_carlo", "synthesis_plant"]
+
+#: The thesis's references (Figs 4.15, 4.17) [m] and friction cases (§4.2, ±50 %).
+REFERENCES = (0.017, 0.0215)
+FRICTION_CASES = (0.5, 1.0, 1.5)
+
+#: limbsim's weight set for the finger built from the tables (see docs/cdmit.md):
+#: W_S with crossover ~20 rad/s and a near-integrator, small W_U, W_T rolling off noise;
+#: used with an input-disturbance channel of weight 3 and a 0.2 s quintic prefilter.
+TUNED_WEIGHTS = Weights(ws=((1 / 1.5, 20.0), (1.0, 20.0 * 1e-4)), wu=((0.003,), (1.0,)),
+                        wt=((1 / 50, 0.05), (1 / 1000, 1.0)), name="limbsim tuned")
+TUNED_INPUT_DISTURBANCE = 3.0
+TUNED_RAMP = 0.2
+
+
+def synthesis_plant(G: control.StateSpace, shift: float = 1e-4) -> control.StateSpace:
+    """G with eigenvalues on the imaginary axis moved to −shift (for the augw formulation)."""
+    A = np.array(G.A, dtype=float)
+    w, V = np.linalg.eig(A)
+    w = np.where(np.abs(w.real) < shift, -shift + 1j * w.imag, w)
+    A = np.real(V @ np.diag(w) @ np.linalg.inv(V))
+    return control.ss(A, G.B, G.C, G.D)
+
+
+@dataclass
+class FingerDesign:
+    """One controller and what it does.
+
+    Attributes
+    ----------
+    name : str
+    K : continuous controller (error m → voltage V); Kr : the reduced one used
+    gamma_opt, gamma : float or None (None for the PID)
+    order, reduced_order : int
+    reduction_error : float  (max |K − Kr| / max |K| over frequency)
+    margins : dict from :func:`loop_report` (with Kr on the linear plant)
+    discrete : DiscreteController
+    ramp_time : float  (reference prefilter; 0 = step)
+    metrics : dict (reference, friction scale) -> StepMetrics on the nonlinear finger
+    """
+
+    name: str
+    K: control.StateSpace
+    Kr: control.StateSpace
+    gamma_opt: float | None
+    gamma: float | None
+    order: int
+    reduced_order: int
+    reduction_error: float
+    margins: dict
+    discrete: DiscreteController
+    ramp_time: float = 0.0
+    metrics: dict = field(default_factory=dict)
+
+    def meets_targets(self) -> bool:
+        """Overshoot < 5 %, 2 % settling ≤ 0.3 s, |u| ≤ 5 V in every evaluated case."""
+        return bool(self.metrics) and all(m.meets() for m in self.metrics.values())
+
+
+def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: FingerTables | None = None,
+             t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES) -> dict:
+    """Step metrics on the nonlinear finger for each (reference, friction scale)."""
+    tables = tables if tables is not None else FingerTables()
+    out = {}
+    for r in references:
+        res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time),
+                       Draws.friction_cases(frictions), tables)
+        for i, f in enumerate(frictions):
+            out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u[i])
+    return out
+
+
+def design(weights: Weights = THESIS_WEIGHTS, dyn: FingerDynamics | None = None, *, input_disturbance=None,
+           ramp_time: float = 0.0, reduced_order: int | None = None, Ts: float = 1e-3, name: str = "",
+           tables: FingerTables | None = None, evaluate_nonlinear: bool = True) -> FingerDesign:
+    """Synthesise, reduce, discretise and evaluate an H∞ controller for the finger.
+
+    With ``input_disturbance=None`` the problem is the thesis's (augw, w = r) on the plant
+    with its integrator shifted to −1e-4 (:func:`synthesis_plant`); otherwise the plant is
+    used as it is and an input-disturbance channel is added.
+
+    `reduced_order` defaults to the smallest order whose reduction error is below 1 %.
+    """
+    dyn = dyn if dyn is not None else FingerDynamics()
+    G = linearise(dyn)
+    Gs = synthesis_plant(G) if input_disturbance is None else G
+    d = synthesise(Gs, weights, input_disturbance=input_disturbance)
+    if reduced_order is None:
+        reduced_order = d.order
+        for n in range(1, d.order):
+            Kr, err = reduce_controller(d.K, n)
+            if err < 0.01:
+                reduced_order = n
+                break
+    Kr, err = reduce_controller(d.K, reduced_order)
+    disc = DiscreteController.from_continuous(Kr, Ts, name="cdmit_hinf")
+    out = FingerDesign(name=name or weights.name, K=d.K, Kr=Kr, gamma_opt=d.gamma_opt, gamma=d.gamma,
+                       order=d.order, reduced_order=reduced_order, reduction_error=err,
+                       margins=loop_report(G, Kr), discrete=disc, ramp_time=ramp_time)
+    if evaluate_nonlinear:
+        out.metrics = evaluate(disc, ramp_time, tables)
+    return out
+
+
+def design_pid(dyn: FingerDynamics | None = None, response_time: float = 0.2, Ts: float = 1e-3,
+               tables: FingerTables | None = None, evaluate_nonlinear: bool = True) -> FingerDesign:
+    """The comparison PID (:func:`tune_pid`) on the same linear plant, step reference."""
+    dyn = dyn if dyn is not None else FingerDynamics()
+    G = linearise(dyn)
+    C, _ = tune_pid(control.tf(G), response_time=response_time)
+    Css = control.ss(C)
+    disc = DiscreteController.from_continuous(Css, Ts, name="cdmit_pid")
+    out = FingerDesign(name="PID (pole placement, 0.2 s)", K=Css, Kr=Css, gamma_opt=None, gamma=None,
+                       order=Css.nstates, reduced_order=Css.nstates, reduction_error=0.0,
+                       margins=loop_report(G, Css), discrete=disc)
+    if evaluate_nonlinear:
+        out.metrics = evaluate(disc, 0.0, tables)
+    return out
+
+
+def monte_carlo(controller: DiscreteController, n: int = 200, seed: int = 0, reference: float = 0.017,
+                ramp_time: float = 0.0, t_end: float = 1.0, friction_range=(0.5, 1.5), mass_spread: float = 0.2,
+                motor_spread: float = 0.2, tables: FingerTables | None = None) -> dict[str, np.ndarray]:
+    """Overshoot [%], 2 % settling time [s] and peak voltage [V] over random draws.
+
+    Friction scale uniform in `friction_range`; each body's mass and inertia scaled by
+    uniform(1 ± mass_spread) independently; k_a = k_b scaled by uniform(1 ± motor_spread).
+    """
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"n must be a positive integer, got {n!r}")
+    rng = np.random.default_rng(seed)
+    draws = Draws(friction=rng.uniform(*friction_range, n),
+                  mass=rng.uniform(1 - mass_spread, 1 + mass_spread, (n, 7)),
+                  motor=rng.uniform(1 - motor_spread, 1 + motor_spread, n))
+    res = simulate(controller, SimConfig(reference=reference, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time),
+                   draws, tables)
+    ms = [step_metrics(res.t, res.y[i], reference, res.u[i]) for i in range(n)]
+    return {"overshoot": np.array([m.overshoot for m in ms]),
+            "settling_time": np.array([m.settling_time for m in ms]),
+            "peak_voltage": np.array([m.peak_voltage for m in ms]),
+            "friction": draws.friction, "motor": draws.motor}

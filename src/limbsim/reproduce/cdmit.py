@@ -1,0 +1,293 @@
+"""Reproduce seed 001 (Valenzuela 2016): the CDMIT I finger and its H∞ position control."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import control  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..control.robust import synthesise  # noqa: E402
+from ..control.robust.finger_design import (FRICTION_CASES, REFERENCES, TUNED_INPUT_DISTURBANCE,  # noqa: E402
+                                            TUNED_RAMP, TUNED_WEIGHTS, design, design_pid, monte_carlo,
+                                            synthesis_plant)
+from ..control.robust.hinf import THESIS_WEIGHTS, generalised_plant  # noqa: E402
+from ..linkage.dynamics import FingerDynamics  # noqa: E402
+from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
+                                 thesis_plant_from_359)
+from ..linkage.simulate import Draws, FingerTables, SimConfig, simulate  # noqa: E402
+from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
+
+__all__ = ["run", "c_matches_python"]
+
+
+def c_matches_python(controller, errors, workdir: Path) -> float:
+    """Compile the exported C controller with the system ``cc`` and run it on `errors`;
+    returns max |u_C − u_Python|. Raises RuntimeError when no C compiler is available."""
+    cc = shutil.which("cc")
+    if cc is None:
+        raise RuntimeError("no C compiler 'cc' on PATH")
+    workdir = Path(workdir)
+    src = controller.to_c() + f"""
+#include <stdio.h>
+int main(void) {{
+    {controller.name}_state s; {controller.name}_reset(&s);
+    double e;
+    while (scanf("%lf", &e) == 1) printf("%.17g\\n", {controller.name}_step(&s, e));
+    return 0;
+}}
+"""
+    (workdir / "ctrl.c").write_text(src)
+    subprocess.run([cc, "-std=c99", "-O0", "-ffp-contract=off", "-o", str(workdir / "ctrl"), str(workdir / "ctrl.c")],
+                   check=True, capture_output=True)
+    run = subprocess.run([str(workdir / "ctrl")], input="\n".join(repr(float(e)) for e in errors),
+                         capture_output=True, text=True, check=True)
+    u_c = np.array([float(v) for v in run.stdout.split()])
+    return float(np.max(np.abs(u_c - controller.run(errors))))
+
+
+def _metrics_rows(d, thesis_note: str) -> list[Comparison]:
+    rows = []
+    for (r, f), m in d.metrics.items():
+        rows.append(Comparison(
+            quantity=f"{d.name}: r = {r * 100:.2f} cm, friction ×{f:g}: overshoot / 2 % settling / peak |u|",
+            thesis=thesis_note,
+            limbsim=f"{m.overshoot:.1f} % / {m.settling_time:.3f} s / {m.peak_voltage:.2f} V",
+            agrees=m.meets()))
+    return rows
+
+
+def run(ctx: ReportContext) -> Section:
+    out = ctx.out_dir
+    dyn = FingerDynamics()
+    lk = dyn.linkage
+    p = dyn.params
+    rows: list[Comparison] = []
+    figures = []
+    text = []
+
+    # --- kinematics ------------------------------------------------------------------
+    ctx.progress("cdmit: kinematics")
+    lo, hi = lk.range_of_motion()
+    rows.append(Comparison("slider range on which the three loops close [mm]",
+                           "25 mm stroke (§4.2)", f"{lo * 1e3:.2f} … {hi * 1e3:.2f}", agrees=hi >= p.links["stroke"],
+                           note="loop 1 (x3 + x'4 = 26.4 mm) reaches its dead centre at |R2| = 26.4 mm"))
+    res0 = np.abs(lk.residuals(lk.solve(0.0))).max()
+    xs = np.linspace(0.0, hi * 0.995, 300)
+    poses = [lk.solve(x) for x in xs]
+    tips = np.array([lk.point("tip", q)[0] for q in poses])
+    h = 1e-6
+    fd_err = max(np.max(np.abs((lk.solve(x + h).theta - lk.solve(x - h).theta) / (2 * h) - lk.solve(x).k)
+                        / np.abs(lk.solve(x).k).max()) for x in xs[::30])
+    rows.append(Comparison("influence coefficients k1..k6 vs central differences (max relative error)",
+                           "eqs 3.2.15–3.2.42 (symbolic)", f"{fd_err:.1e}", agrees=fd_err < 1e-6))
+    text.append(f"The Table 5.4 pose is solved again from x2 = 0 (largest loop residual of the printed angles: "
+                f"{np.abs(lk.residuals(type(poses[0])(0.0, np.array([p.theta0[j] for j in range(3, 9)]), poses[0].k, poses[0].dk))).max():.1e} m; "
+                f"of the solved pose: {res0:.1e} m). At rest all six influence coefficients are equal "
+                f"({poses[0].k[0]:.2f} rad/m): the whole finger first turns as one body.")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    a1.plot(tips[:, 0] * 1e3, tips[:, 1] * 1e3)
+    for q in poses[::75] + [poses[-1]]:
+        pts = np.array([lk.point(n, q)[0] for n in ("slider", "P", "PIP", "DIP", "tip")]) * 1e3
+        a1.plot(pts[:, 0], pts[:, 1], "o-", lw=0.8, ms=3, color="grey")
+    a1.set_aspect("equal")
+    a1.set_xlabel("x [mm]")
+    a1.set_ylabel("y [mm]")
+    a1.set_title("fingertip path (x8 assumed 20 mm)")
+    a2.plot(xs * 1e3, np.array([q.k for q in poses]))
+    a2.set_xlabel("x2 [mm]")
+    a2.set_ylabel("k [rad/m]")
+    a2.legend([f"k{i}" for i in range(1, 7)], fontsize=7)
+    a2.set_title("influence coefficients")
+    fig.tight_layout()
+    fig.savefig(out / "cdmit_kinematics.png", dpi=100)
+    plt.close(fig)
+    figures.append(("cdmit_kinematics.png", "CDMIT I finger: fingertip path and influence coefficients"))
+
+    # --- model vs eq 3.5.9 -------------------------------------------------------------
+    ctx.progress("cdmit: model vs eq 3.5.9")
+    grid = np.linspace(0.0, 0.0215, 5)
+    vf = [dyn.voltage_form(x) for x in grid]
+    a_vals = np.array([v["a"] for v in vf])
+    rows.append(Comparison("ẍ2 coefficient S/k_f along the stroke [V·s²/m]", f"{THESIS_359['a']} (eq 3.5.9)",
+                           ", ".join(fmt(v) for v in a_vals), agrees=False,
+                           note=f"ours is {a_vals.min() / THESIS_359['a']:.0f}–{a_vals.max() / THESIS_359['a']:.0f}× larger; "
+                                "S is dominated by the distal phalanx (its centre moves ~5 m per m of slider)"))
+    rows.append(Comparison("ẋ2 coefficient (viscous + back EMF)/k_f [V·s/m]", f"{THESIS_359['c1']} (eq 3.5.9)",
+                           fmt(vf[0]["c"]), agrees=False, note="constant in our model"))
+    rows.append(Comparison("ẋ2² coefficient ½S'/k_f along the stroke [V·s²/m²]", f"{-THESIS_359['c2']} (eq 3.5.9, −0.0818985)",
+                           ", ".join(fmt(v["q"]) for v in vf), agrees=False,
+                           note="position dependent; there is no ẋ³ term in a Lagrangian model with constant coefficients"))
+    rows.append(Comparison("x2 coefficient (gravity stiffness)/k_f [V/m]", f"{THESIS_359['c0']} (eq 3.5.9)",
+                           ", ".join(fmt(v["dg"]) for v in vf), agrees=False,
+                           note="0 with gravity normal to the finger's plane (the data file's default)"))
+    vert = FingerDynamics(p.__class__(**{**p.__dict__, "gravity": np.array([0.0, -9.81])}))
+    rows.append(Comparison("voltage holding the extended finger against in-plane gravity (g = −9.81 j0) [V]",
+                           "not discussed", f"{vert.rest_voltage(0.0):.2f}", agrees=None,
+                           note="with the ±1.5 V dead zone this uses the whole 5 V: why the default plane is horizontal"))
+    text.append(f"Model units: SI; force per volt k_f = k_a/(R·r_p) = {dyn.force_per_volt:.4f} N/V, back-EMF damping "
+                f"{dyn.motor_damping:.4f} N·s/m, viscous friction {p.viscous_coefficient():.2f} N·s/m, Coulomb "
+                f"{p.coulomb_force():.3f} N (assumed normal load).")
+
+    # --- linearisation and erratum 7 -----------------------------------------------------
+    ctx.progress("cdmit: linearisation, erratum 7")
+    G = linearise(dyn)
+    Gp, G359 = thesis_plant(), thesis_plant_from_359()
+    rows.append(Comparison("linearised A[1,:] and B[1] at rest", "A = [−2.409, −9.75], B = 19.509 (eq 4.1.1)",
+                           f"A = [{G.A[1, 0]:.4g}, {G.A[1, 1]:.4g}], B = {G.B[1, 0]:.4g}", agrees=False,
+                           note=f"eq 3.5.9 itself gives A = [{G359.A[1, 0]:.4g}, {G359.A[1, 1]:.4g}], B = {G359.B[1, 0]:.4g} (erratum 7)"))
+    K415 = thesis_controller()
+    cl_poles = np.sort_complex(control.poles(control.feedback(Gp * K415, 1)))
+    unstable = cl_poles[cl_poles.real > 0]
+    rows.append(Comparison("closed-loop poles of eq 4.1.5 on eq 4.1.1 (right half-plane)", "stable (implied)",
+                           ", ".join(f"{z.real:+.3f}{z.imag:+.3f}j" for z in unstable) or "none",
+                           agrees=unstable.size == 0, note="erratum 7: the printed controller destabilises the printed plant"))
+
+    # --- H∞ with the thesis's weights ------------------------------------------------------
+    ctx.progress("cdmit: H-infinity, thesis weights")
+    tables = FingerTables()
+    raw = control.hinfsyn(generalised_plant(synthesis_plant(G), THESIS_WEIGHTS), 1, 1)
+    raw_fast = float(np.max(np.abs(control.poles(raw[0]))))
+    d_th_thesis_plant = synthesise(Gp, THESIS_WEIGHTS)
+    rows.append(Comparison("γ_opt with the thesis's weights on eq 4.1.1", "‖·‖∞ ≤ 1 required (eq 2.3.22)",
+                           f"{d_th_thesis_plant.gamma_opt:.3f}", agrees=d_th_thesis_plant.gamma_opt <= 1,
+                           note="W_T(0) = 10 and T(0) ≈ 1 force γ ≥ 10"))
+    d_th = design(THESIS_WEIGHTS, dyn, tables=tables, name="H∞, thesis weights")
+    rows.append(Comparison("γ_opt / γ used, thesis weights on our plant", "≤ 1",
+                           f"{d_th.gamma_opt:.3f} / {d_th.gamma:.3f}", agrees=False))
+    rows.append(Comparison("fastest controller pole at γ_opt (hinfsyn) vs at 1.05 γ_opt (sb10fd) [rad/s]", "—",
+                           f"{raw_fast:.2e} vs {d_th.K.nstates and np.max(np.abs(control.poles(d_th.K))):.3g}",
+                           agrees=None, note="the near-optimal artefact pole, removed by designing slightly sub-optimal"))
+    rows.append(Comparison("controller order before / after balanced truncation", "6 (eq 4.1.5)",
+                           f"{d_th.order} / {d_th.reduced_order} (error {d_th.reduction_error:.1e})", agrees=None))
+    rows += _metrics_rows(d_th, "0.2 s, < 5 %, ≤ 5 V (§4.1)")
+
+    # --- tuned design and PID ------------------------------------------------------------
+    ctx.progress("cdmit: H-infinity, tuned weights")
+    d_tu = design(TUNED_WEIGHTS, dyn, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
+                  tables=tables, name="H∞, limbsim weights + 0.2 s prefilter")
+    ctx.progress("cdmit: PID")
+    d_pid = design_pid(dyn, tables=tables)
+    for d in (d_tu, d_pid):
+        m = d.margins
+        g = f"γ_opt {d.gamma_opt:.3g}, " if d.gamma_opt is not None else ""
+        rows.append(Comparison(f"{d.name}: margins", "—",
+                               f"{g}order {d.order}→{d.reduced_order}, GM {m['gain_margin_db']:.1f} dB, "
+                               f"PM {m['phase_margin_deg']:.1f}°, |S|max {m['peak_S']:.2f}", agrees=None))
+    rows += _metrics_rows(d_tu, "0.2 s, < 5 %, ≤ 5 V (§4.1); −50 % friction: 6 % overshoot (Fig. 4.8)")
+    rows += _metrics_rows(d_pid, "PID: 12 % overshoot, exceeds 5 V (Figs 4.6–4.7)")
+    text.append(f"Weight sets: thesis — {THESIS_WEIGHTS.describe()}; limbsim — {TUNED_WEIGHTS.describe()}, with an "
+                f"input-disturbance channel of weight {TUNED_INPUT_DISTURBANCE:g} V and a {TUNED_RAMP:g} s quintic "
+                "reference prefilter. Bang-bang at the full 5 V (3.5 V past the dead zone) needs 0.18–0.23 s "
+                "to reach 1.7–2.15 cm with friction ±50 %, so a 0.3 s settling leaves almost no room for a linear loop.")
+
+    # --- figures: S and T, steps, friction, disturbance ----------------------------------
+    ctx.progress("cdmit: figures")
+    w = np.logspace(-2, 4, 600)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for d in (d_th, d_tu, d_pid):
+        L = G * d.Kr
+        S, T = control.feedback(1, L), control.feedback(L, 1)
+        axes[0].semilogx(w, 20 * np.log10(np.abs(control.frequency_response(S, w).complex.ravel())), label=d.name)
+        axes[1].semilogx(w, 20 * np.log10(np.abs(control.frequency_response(T, w).complex.ravel())), label=d.name)
+    for ax, title in zip(axes, ("sensitivity S (Fig. 4.4)", "complementary sensitivity T (Fig. 4.5)")):
+        ax.set_title(title)
+        ax.set_xlabel("ω [rad/s]")
+        ax.set_ylabel("dB")
+        ax.grid(True, which="both", lw=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "cdmit_sensitivity.png", dpi=100)
+    plt.close(fig)
+    figures.append(("cdmit_sensitivity.png", "S and T of the three designs on the linearised finger"))
+
+    t_end = 1.0
+    fig, (ay, au) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    for d in (d_th, d_tu, d_pid):
+        res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time), tables=tables)
+        ay.plot(res.t, res.y[0] * 100, label=d.name)
+        au.plot(res.t, res.u[0], label=d.name)
+    t_ol = np.linspace(0, t_end, 501)
+    y_ol = control.forced_response(G, t_ol, np.ones_like(t_ol)).outputs
+    ay.plot(t_ol, np.ravel(y_ol) * 100, "k:", label="open loop (linearised), 1 V past the dead zone")
+    ay.axhline(1.7, color="k", lw=0.5)
+    ay.set_ylabel("x2 [cm]")
+    ay.legend(fontsize=7)
+    au.axhline(5, color="r", lw=0.5)
+    au.set_ylabel("u [V]")
+    au.set_xlabel("t [s]")
+    ay.set_title("step to 1.7 cm on the nonlinear finger (Figs 4.6–4.7)")
+    fig.tight_layout()
+    fig.savefig(out / "cdmit_steps.png", dpi=100)
+    plt.close(fig)
+    figures.append(("cdmit_steps.png", "robust vs PID vs open loop, position and voltage"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    res = simulate(d_tu.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d_tu.ramp_time),
+                   Draws.friction_cases(FRICTION_CASES), tables)
+    for i, f in enumerate(FRICTION_CASES):
+        axes[0].plot(res.t, res.y[i] * 100, label=f"friction ×{f:g}")
+    axes[0].set_title("friction ±50 % (Fig. 4.8), limbsim H∞")
+    axes[0].legend(fontsize=7)
+    for d in (d_tu, d_pid):
+        rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=8.0, ramp_time=d.ramp_time, disturbance=0.01,
+                                            noise=0.004), tables=tables)
+        axes[1].plot(rd.t, rd.y[0] * 100, lw=0.7, label=f"{d.name}, peak |u| {np.max(np.abs(rd.u[0])):.1f} V")
+    axes[1].set_title("1 cm, 1 rad/s disturbance + ±4 mm noise (Figs 4.9–4.10)")
+    axes[1].legend(fontsize=7)
+    for ax in axes:
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("y [cm]")
+    fig.tight_layout()
+    fig.savefig(out / "cdmit_robustness.png", dpi=100)
+    plt.close(fig)
+    figures.append(("cdmit_robustness.png", "friction cases; disturbance and noise"))
+
+    # --- Monte Carlo --------------------------------------------------------------------
+    n = 20 if ctx.quick else 200
+    ctx.progress(f"cdmit: Monte Carlo, {n} draws")
+    mc = monte_carlo(d_tu.discrete, n=n, ramp_time=d_tu.ramp_time, tables=tables)
+    for key, unit in (("overshoot", "%"), ("settling_time", "s"), ("peak_voltage", "V")):
+        v = mc[key]
+        finite = v[np.isfinite(v)]
+        q = np.percentile(finite, [5, 50, 95]) if finite.size else [np.inf] * 3
+        rows.append(Comparison(f"Monte Carlo ({n} draws) {key} 5/50/95 % [{unit}]", "—",
+                               f"{q[0]:.3g} / {q[1]:.3g} / {q[2]:.3g}" + (f" ({v.size - finite.size} never settle)"
+                                                                         if finite.size < v.size else ""),
+                               agrees=None))
+    fig, axes = plt.subplots(1, 3, figsize=(11, 3))
+    for ax, key in zip(axes, ("overshoot", "settling_time", "peak_voltage")):
+        v = mc[key]
+        ax.hist(v[np.isfinite(v)], bins=20)
+        ax.set_title(key)
+    fig.tight_layout()
+    fig.savefig(out / "cdmit_montecarlo.png", dpi=100)
+    plt.close(fig)
+    figures.append(("cdmit_montecarlo.png", f"Monte Carlo over friction, masses and motor constants ({n} draws)"))
+
+    # --- export ---------------------------------------------------------------------------
+    ctx.progress("cdmit: C export")
+    d_tu.discrete.to_json(out / "cdmit_controller.json")
+    d_tu.discrete.write_c(out / "cdmit_controller.c")
+    errors = np.random.default_rng(1).normal(0, 0.005, 500)
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            diff = c_matches_python(d_tu.discrete, errors, Path(tmp))
+        rows.append(Comparison("exported C controller vs Python on 500 recorded errors (max |Δu|) [V]", "—",
+                               f"{diff:.1e}", agrees=diff <= 1e-9))
+    except (RuntimeError, subprocess.CalledProcessError) as exc:
+        rows.append(Comparison("exported C controller vs Python", "—", f"not run: {exc}", agrees=None))
+
+    met = [d.name for d in (d_th, d_tu, d_pid) if d.meets_targets()]
+    text.append("Designs meeting overshoot < 5 %, 2 % settling ≤ 0.3 s and |u| ≤ 5 V for both references and "
+                f"friction ±50 %: {', '.join(met) if met else 'none'} (see docs/cdmit.md for the trade-off).")
+    return Section(title="CDMIT I finger and H∞ position control (seed 001)", text="\n\n".join(text),
+                   comparisons=rows, figures=figures)
+

@@ -1,0 +1,196 @@
+"""CDMIT I finger (seed 001): linkage, model checks, H∞ design and C export."""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import control
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from limbsim.control.robust import DiscreteController, synthesise
+from limbsim.control.robust.finger_design import (TUNED_INPUT_DISTURBANCE, TUNED_RAMP, TUNED_WEIGHTS, design,
+                                                  monte_carlo)
+from limbsim.control.robust.hinf import THESIS_WEIGHTS, load_weights
+from limbsim.linkage.dynamics import FingerDynamics
+from limbsim.linkage.kinematics import Linkage, LoopClosureError
+from limbsim.linkage.linearise import linearise, thesis_controller, thesis_plant
+from limbsim.linkage.params import load_parameters
+from limbsim.reproduce.cdmit import c_matches_python
+
+
+@pytest.fixture(scope="module")
+def linkage():
+    return Linkage()
+
+
+@pytest.fixture(scope="module")
+def vertical():
+    """The finger with gravity in its plane, so the gravity terms are exercised."""
+    p = load_parameters()
+    return FingerDynamics(dataclasses.replace(p, gravity=np.array([0.0, -9.81])))
+
+
+def test_table_54_pose_closes_and_is_reproduced(linkage):
+    pose = linkage.solve(0.0)
+    p = linkage.params
+    assert np.abs(linkage.residuals(pose)).max() < 1e-15
+    printed = np.array([p.theta0[j] for j in range(3, 9)])
+    assert np.abs(pose.theta - printed).max() < np.radians(0.01)
+
+
+@pytest.mark.parametrize("x2", [-0.015, -0.004, 0.0, 0.003, 0.009, 0.017, 0.0215])
+def test_influence_coefficients_match_finite_differences(linkage, x2):
+    h = 1e-6
+    pose = linkage.solve(x2)
+    up, dn = linkage.solve(x2 + h), linkage.solve(x2 - h)
+    fd_k = (up.theta - dn.theta) / (2 * h)
+    fd_dk = (up.k - dn.k) / (2 * h)
+    assert np.max(np.abs(fd_k - pose.k)) <= 1e-6 * np.max(np.abs(pose.k))
+    assert np.max(np.abs(fd_dk - pose.dk)) <= 1e-6 * np.max(np.abs(pose.dk))
+
+
+def test_point_derivatives_match_finite_differences(linkage):
+    h = 1e-6
+    for name in ("tip", "G3", "G5", "G7", "T", "W"):
+        p0, dp, ddp = linkage.point(name, linkage.solve(0.008))
+        pu, dpu, _ = linkage.point(name, linkage.solve(0.008 + h))
+        pd, dpd, _ = linkage.point(name, linkage.solve(0.008 - h))
+        assert np.allclose((pu - pd) / (2 * h), dp, rtol=1e-6, atol=1e-9)
+        assert np.allclose((dpu - dpd) / (2 * h), ddp, rtol=1e-6, atol=1e-6)
+
+
+def test_loop_solution_is_continuous_over_the_stroke(linkage):
+    lo, hi = linkage.range_of_motion()
+    xs = np.linspace(lo + 1e-4, hi - 1e-4, 4001)
+    poses = [linkage.solve(x) for x in xs]
+    theta = np.array([q.theta for q in poses])
+    k = np.array([q.k for q in poses])
+    dx = xs[1] - xs[0]
+    # each step moves each angle by about k·dx: no branch flip, no 2π jump
+    jumps = np.abs(np.diff(theta, axis=0)) - np.abs(0.5 * (k[1:] + k[:-1])) * dx
+    assert jumps.max() < 1e-3 * np.abs(k).max() * dx + 1e-9
+    assert max(np.abs(linkage.residuals(q)).max() for q in poses[::200]) < 1e-14
+
+
+def test_end_of_range_is_a_clear_error(linkage):
+    lo, hi = linkage.range_of_motion()
+    assert 0.0215 < hi < 0.025   # the 2.15 cm reference fits, the 25 mm stroke does not
+    with pytest.raises(LoopClosureError, match="loop 1 .*cannot close at x2 = 0.025"):
+        linkage.solve(0.025)
+    with pytest.raises(ValueError, match="x2 must be finite"):
+        linkage.solve(float("nan"))
+
+
+def test_generalised_inertia_equals_body_by_body_kinetic_energy(vertical):
+    # kinetic energy from finite differences of the centres of mass and angles along a motion
+    lk, p = vertical.linkage, vertical.params
+    x_of_t = lambda t: 0.01 * np.sin(3 * t) + 0.005
+    t, h = 0.3, 1e-6
+    v = (x_of_t(t + h) - x_of_t(t - h)) / (2 * h)
+    poses = [lk.solve(x_of_t(t + s)) for s in (-h, h)]
+    T = 0.0
+    for j in range(2, 9):
+        r = [lk.point(f"G{j}", q)[0] for q in poses]
+        vel = (r[1] - r[0]) / (2 * h)
+        T += 0.5 * p.mass[j] * vel @ vel
+        if j > 2:
+            w = (poses[1].theta[j - 3] - poses[0].theta[j - 3]) / (2 * h)
+            T += 0.5 * p.inertia[j] * w * w
+    S = vertical.terms(x_of_t(t)).S
+    assert T == pytest.approx(0.5 * S * v * v, rel=1e-6)
+
+
+def test_passive_power_balance(vertical):
+    # motor shorted (u = 0): d/dt(T + V) = −(friction + back-EMF) power; integrate both
+    dyn = vertical
+
+    def rhs(t, s):
+        x, v, _ = s
+        return [v, dyn.acceleration(x, v, 0.0), float(dyn.dissipation(v))]
+
+    sol = solve_ivp(rhs, (0.0, 0.4), [0.012, 0.05, 0.0], rtol=1e-11, atol=1e-13, dense_output=True)
+    assert sol.success
+    e0 = dyn.energy(0.012, 0.05)
+    scale = max(abs(e0), 0.5 * dyn.terms(0.012).S * 0.05 ** 2, sol.y[2, -1])
+    for k in range(0, sol.t.size, max(1, sol.t.size // 20)):
+        x, v, w = sol.y[:, k]
+        assert dyn.energy(x, v) + w - e0 == pytest.approx(0.0, abs=1e-6 * scale)
+    assert sol.y[2, -1] > 0
+
+
+def test_input_power_balance_with_voltage(vertical):
+    # with a voltage: the motor's electrical-to-mechanical power k_f·u·v enters the balance
+    dyn, u = vertical, -2.0
+
+    def rhs(t, s):
+        x, v, _, _ = s
+        return [v, dyn.acceleration(x, v, u), float(dyn.dissipation(v)), dyn.force_per_volt * u * v]
+
+    sol = solve_ivp(rhs, (0.0, 0.1), [0.005, 0.0, 0.0, 0.0], rtol=1e-11, atol=1e-13)
+    x, v, w, e_in = sol.y[:, -1]
+    assert dyn.energy(x, v) + w - e_in - dyn.energy(0.005, 0.0) == pytest.approx(0.0, abs=1e-6 * abs(e_in))
+    assert abs(e_in) > 1e-5
+
+
+def test_thesis_weights_force_gamma_at_least_ten_and_erratum_7():
+    d = synthesise(thesis_plant(), THESIS_WEIGHTS)
+    assert d.gamma_opt >= 10 - 1e-6
+    assert d.fastest_pole < 1e6       # designed slightly sub-optimal: no −1e10 pole
+    poles = control.poles(control.feedback(thesis_plant() * thesis_controller(), 1))
+    assert np.max(poles.real) > 0.1   # the printed controller destabilises the printed plant
+
+
+def test_tuned_design_specifications():
+    d = design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
+               evaluate_nonlinear=False)
+    assert d.gamma_opt < 10
+    assert d.margins["stable"]
+    assert d.margins["phase_margin_deg"] > 45 and d.margins["gain_margin_db"] > 6
+    assert d.reduced_order < d.order and d.reduction_error < 0.01
+    # discretisation: the discrete loop is stable too
+    Gd = control.c2d(linearise(), d.discrete.Ts, "zoh")
+    cl = control.feedback(Gd * d.discrete.to_ss(), 1)
+    assert np.max(np.abs(control.poles(cl))) < 1
+    mc = monte_carlo(d.discrete, n=4, ramp_time=d.ramp_time, t_end=0.6)
+    assert np.all(mc["peak_voltage"] <= 5.0 + 1e-12)
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no system C compiler")
+def test_exported_c_controller_reproduces_python():
+    d = design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, evaluate_nonlinear=False)
+    errors = np.random.default_rng(7).normal(0.0, 0.005, 400)
+    with tempfile.TemporaryDirectory() as tmp:
+        assert c_matches_python(d.discrete, errors, Path(tmp)) <= 1e-9
+        path = d.discrete.to_json(Path(tmp) / "k.json")
+        again = DiscreteController.from_json(path)
+    assert np.array_equal(again.run(errors), d.discrete.run(errors))
+
+
+def test_bad_inputs_name_the_field(tmp_path):
+    bad = tmp_path / "p.toml"
+    text = (Path(load_parameters.__code__.co_filename).parent / "data" / "cdmit_index.toml").read_text()
+    bad.write_text(text.replace("x4 = 0.043", "x4 = -0.043"))
+    with pytest.raises(ValueError, match=r"\[links\]\.x4: must be positive"):
+        load_parameters(bad)
+    w = tmp_path / "w.toml"
+    w.write_text("WS = {num = [1], den = [1]}\nWU = {num = [1], den = [1]}\n")
+    with pytest.raises(ValueError, match="missing weight 'WT'"):
+        load_weights(w)
+
+
+def test_cli_kinematics_and_bad_weights(tmp_path):
+    from typer.testing import CliRunner
+
+    from limbsim.cli.main import app
+
+    runner = CliRunner()
+    res = runner.invoke(app, ["finger", "kinematics", "--points", "3"])
+    assert res.exit_code == 0 and "22.615" in res.output
+    res = runner.invoke(app, ["finger", "design", "--weights", str(tmp_path / "missing.toml")])
+    assert res.exit_code == 2 and "no such weights file" in " ".join(res.output.split())
