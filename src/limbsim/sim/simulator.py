@@ -122,8 +122,10 @@ def simulate(
     integrator : str
         ``"rk4"`` (fixed step) or a SciPy solver name, see :data:`INTEGRATORS`.
     step : float, optional
-        RK4 step [s]; default a quarter of the control (or log) period. Rounded
-        down so that a period holds a whole number of steps.
+        RK4 step [s]; default half the control (or log) period. Rounded
+        down so that a period holds a whole number of steps, and shortened
+        further when friction would make explicit RK4 unstable (stiff Coulomb
+        regularisation on light links; see the code comment).
     rtol, atol : float
         Tolerances of the SciPy solvers.
     q0, qd0 : (n,) array_like, optional
@@ -188,7 +190,7 @@ def simulate(
     ticks = int(round(duration * rate))
     if ticks < 1 or abs(ticks * period - duration) > 1e-9 * max(1.0, duration):
         raise ValueError(f"duration {duration} s must be a whole number of periods of {period} s")
-    step = period / 4 if step is None else float(step)
+    step = period / 2 if step is None else float(step)
     if not (step > 0):
         raise ValueError(f"step must be > 0, got {step}")
     substeps = max(1, math.ceil(period / step - 1e-9))
@@ -204,6 +206,14 @@ def simulate(
     q = q_ref[0].copy() if q0 is None else _state(q0, n, "q0")
     qd = qd_ref[0].copy() if qd0 is None else _state(qd0, n, "qd0")
 
+    if integrator == "rk4" and (robot.viscous.any() or robot.coulomb.any()):
+        # Friction is a damper of rate λ_j ≈ (Fv_j + Fs_j / v_c)·(A⁻¹)_jj on each joint; explicit RK4 is
+        # stable for h·λ < 2.78, and light phalanges make λ large: shorten the step to h·λ ≤ 2.
+        rate_bound = float(np.max((robot.viscous + robot.coulomb / coulomb_velocity)
+                                  * np.diag(np.linalg.inv(robot.mass_matrix(q)))))
+        if h * rate_bound > 2.0:
+            substeps = math.ceil(period * rate_bound / 2.0)
+            h = period / substeps
     log_q, log_qd, log_tau = (np.empty((ticks + 1, n)) for _ in range(3))
     plant = _Plant(robot, coulomb_velocity)
     controller.reset()
@@ -215,11 +225,18 @@ def simulate(
             return Reference(rq, rqd, rqdd)
         return r
 
-    def accel(t: float, qx: np.ndarray, qdx: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    def general_accel(t: float, qx: np.ndarray, qdx: np.ndarray, tau: np.ndarray) -> np.ndarray:
         if continuous:
             tau = controller.torque(t, qx, qdx, reference_at(t))
         f_ext = None if external_forces is None else external_forces(t, qx, qdx)
         return plant.acceleration(qx, qdx, tau, f_ext)
+
+    def held_accel(t: float, qx: np.ndarray, qdx: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        return plant.acceleration(qx, qdx, tau)
+
+    # The common case (held torque, no contact) skips the per-evaluation branches.
+    accel = held_accel if not continuous and external_forces is None else general_accel
+    half, sixth = 0.5 * h, h / 6.0
 
     def ode(t: float, y: np.ndarray, tau: np.ndarray) -> np.ndarray:
         return np.concatenate([y[n:], accel(t, y[:n], y[n:], tau)])
@@ -248,14 +265,14 @@ def simulate(
                 for i in range(substeps):
                     ts = t + i * h
                     a1 = accel(ts, q, qd, tau)
-                    q2, qd2 = q + 0.5 * h * qd, qd + 0.5 * h * a1
-                    a2 = accel(ts + 0.5 * h, q2, qd2, tau)
-                    q3, qd3 = q + 0.5 * h * qd2, qd + 0.5 * h * a2
-                    a3 = accel(ts + 0.5 * h, q3, qd3, tau)
-                    q4, qd4 = q + h * qd3, qd + h * a3
-                    a4 = accel(ts + h, q4, qd4, tau)
-                    q = q + (h / 6.0) * (qd + 2.0 * qd2 + 2.0 * qd3 + qd4)
-                    qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+                    qd2 = qd + half * a1
+                    a2 = accel(ts + half, q + half * qd, qd2, tau)
+                    qd3 = qd + half * a2
+                    a3 = accel(ts + half, q + half * qd2, qd3, tau)
+                    qd4 = qd + h * a3
+                    a4 = accel(ts + h, q + h * qd3, qd4, tau)
+                    q = q + sixth * (qd + 2.0 * (qd2 + qd3) + qd4)
+                    qd = qd + sixth * (a1 + 2.0 * (a2 + a3) + a4)
             else:
                 solver = getattr(scipy.integrate, integrator)(
                     lambda ts, y: ode(ts, y, tau), t, np.concatenate([q, qd]), times[k + 1], rtol=rtol, atol=atol)
@@ -267,9 +284,10 @@ def simulate(
         except (FloatingPointError, ValueError, RuntimeError) as exc:
             raise SimulationDiverged(f"simulation diverged at t = {times[k + 1]:.6g} s: {exc}",
                                      partial(k + 1), float(times[k + 1])) from None
-        speed = np.abs(qd)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))) or speed.max() > max_speed:
-            j = int(np.nanargmax(np.where(np.isfinite(speed), speed, np.inf)))
+        # One dot product tests finiteness of the whole state (NaN or inf propagates).
+        if not math.isfinite(q @ q + qd @ qd) or np.abs(qd).max() > max_speed:
+            speed = np.abs(qd)
+            j = int(np.argmax(np.where(np.isfinite(speed), speed, np.inf)))
             raise SimulationDiverged(
                 f"simulation diverged at t = {times[k + 1]:.6g} s: joint {robot.joint_names[j]!r} "
                 f"speed {speed[j]:.3g} exceeds max_speed = {max_speed:g} (or the state is not finite); "
