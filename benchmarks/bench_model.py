@@ -21,6 +21,10 @@ from limbsim.models.urdf import export_urdf
 from _results import per_call, write_section
 
 
+#: Per robot: max |τ_RTB − τ_limbsim| without gravity and rotor inertia [N·m].
+AGREEMENT: dict[str, float] = {}
+
+
 def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
     robot = limbsim.load(name)
     model, data = robot.model, robot.model.createData()  # the peer gets its own scratch data
@@ -67,8 +71,8 @@ def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
         ours = robot.inverse_dynamics(q, qd, qdd) - robot.rotor_inertia * qdd
         robot.model.gravity.linear = gravity
         rtb_tau[:] = rtb_robot.rne(qr, qdr, qddr, gravity=[0, 0, 0])[perm]
-        print(f"{name}: RTB rne vs limbsim without gravity and rotor inertia: max |Δτ| = "
-              f"{np.abs(rtb_tau - ours).max():.2e} N·m (same model, so timings compare like with like)")
+        AGREEMENT[name] = float(np.abs(rtb_tau - ours).max())
+        print(f"{name}: RTB rne vs limbsim without gravity and rotor inertia: max |Δτ| = {AGREEMENT[name]:.2e} N·m")
         rtb_calls = {
             "frame_pose": lambda: rtb_robot.fkine(qr, end=tip),
             "jacobian": lambda: rtb_robot.jacob0(qr, end=tip),
@@ -102,6 +106,11 @@ def main() -> None:
     for name, label, t_ours, t_raw, t_rtb in rows:
         lines.append(f"| {name} | `{label}` | {t_ours * 1e6:.2f} | {t_raw * 1e6:.2f} | {t_ours / t_raw:.2f} | "
                      f"{t_rtb * 1e6:.1f} | {t_rtb / t_ours:.0f} |")
+    lines += ["", "Sanity check of the peer (same state, gravity and rotor inertia removed): max |τ_RTB − τ_limbsim| = "
+              + ", ".join(f"{k} {v:.1e} N·m" for k, v in AGREEMENT.items())
+              + ". The URDF read back by Pinocchio agrees with limbsim to 1e-9 (tests/test_urdf.py); where RTB "
+              "differs it reads the same URDF differently, so its timings are of a model of the same size, "
+              "not always of identical numbers."]
     write_section("bench_model", "\n".join(lines))
 
 
