@@ -68,13 +68,17 @@ def test_level_decoder_meets_the_acceptance_at_20_db():
 
 def test_trainer_cli_writes_figures_and_score(tmp_path):
     out = tmp_path / "trainer"
-    result = CliRunner().invoke(app, ["emg", "train", "--synthetic", "tip_pinch,power", "--out", str(out),
-                                      "--no-hand"])
+    result = CliRunner().invoke(app, ["emg", "train", "--synthetic", "tip_pinch,power", "--out", str(out)])
     assert result.exit_code == 0, result.output
-    for name in ("raw.png", "envelope.png", "decoded.png", "trials.csv", "score.json"):
+    for name in ("raw.png", "envelope.png", "decoded.png", "hand.png", "grips.png", "trials.csv", "score.json"):
         assert (out / name).stat().st_size > 0
     summary = json.loads((out / "score.json").read_text())
-    assert summary["score"]["trials"] == 2 and [e["band"] for e in summary["events"] if e["kind"] == "select"]
+    assert summary["score"]["trials"] == 2
+    assert [e["band"] for e in summary["events"] if e["kind"] == "select"] == [1, 4]
+    selections = [e["time_s"] for e in summary["events"] if e["kind"] == "select"]
+    onsets = [t for e, t in zip(summary["events"], summary["motion_onsets_s"]) if e["kind"] == "select"]
+    assert all(s < o < s + 0.15 for s, o in zip(selections, onsets))  # the hand moves right after each decision
+    assert all(latency > 0.5 for latency in summary["score"]["intent_to_motion_onset_s"])  # dwell included
 
 
 def test_synth_then_train_from_file(tmp_path):

@@ -1,5 +1,8 @@
 """Trainer figures: raw EMG, envelope with bands and dwell windows, decoded grips against the truth, the hand.
 
+``plot_grips`` draws the posture each band selects (hand9 stick figures), the
+visual feedback the CDMIT trainer gives with its simulated hand.
+
 Every function saves one PNG (atomically) and returns its path. matplotlib
 runs with the Agg backend: no display is needed.
 """
@@ -19,7 +22,7 @@ from .level import LevelConfig  # noqa: E402
 from .pipeline import LevelRun  # noqa: E402
 from .recording import Recording  # noqa: E402
 
-__all__ = ["plot_raw", "plot_envelope", "plot_decoded", "plot_hand"]
+__all__ = ["plot_raw", "plot_envelope", "plot_decoded", "plot_hand", "plot_grips"]
 
 _BAND_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
@@ -116,5 +119,28 @@ def plot_hand(t, q, joint_names, events, onsets, path: Path) -> Path:
     ax.set_ylabel("joint angle [°]")
     ax.set_title("Simulated hand9 (computed torque, seed 000 Table 2.2): dashed = decision, solid = motion onset")
     ax.legend(ncol=5, fontsize=7, loc="upper left")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_grips(robot, band_grips: tuple[str, ...], path: Path) -> Path:
+    """hand9 in the open posture and in the grip of each band (stick figures, seed 000 geometry)."""
+    from ..control.grips import grip_setpoint
+    from ..viz.skeleton import draw_robot
+
+    names = ("open", *band_grips)
+    fig = plt.figure(figsize=(3.0 * len(names), 3.4))
+    for k, name in enumerate(names):
+        ax = fig.add_subplot(1, len(names), k + 1, projection="3d")
+        draw_robot(ax, robot, grip_setpoint(name, robot.joint_names))
+        ax.set_title(name if k == 0 else f"band {k}: {name}", fontsize=9)
+        ax.set_xlim(-0.06, 0.08)
+        ax.set_ylim(-0.1, 0.04)
+        ax.set_zlim(-0.12, 0.13)
+        ax.view_init(elev=15, azim=-30)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_zticks([])
+    fig.suptitle("Grips selected by the bands (blue middle, green index, red thumb)")
     fig.tight_layout()
     return _save(fig, path)

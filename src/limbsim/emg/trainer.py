@@ -8,8 +8,8 @@ and, optionally, has simulated hand9 perform the grips. It writes:
 ``raw.png``, ``envelope.png``, ``decoded.png``
     raw EMG; level with band edges, release threshold and dwell windows;
     decoded grip against the ground truth.
-``hand.png`` (with the hand simulation)
-    hand9's joint angles, decisions and motion onsets.
+``hand.png``, ``grips.png`` (with the hand simulation)
+    hand9's joint angles, decisions and motion onsets; the grip of each band.
 ``score.json``, ``trials.csv``
     the TAC-style score and every trial's outcome (when the truth is known).
 """
@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Callable
 
 from ..io import atomic_write_text
+from ..robot import load
 from .filters import ChainConfig
 from .hand_link import BAND_GRIPS, simulate_hand
 from .level import LevelConfig
@@ -120,6 +121,7 @@ def run_trainer(recording: Recording, out_dir: str | Path, levels: LevelConfig |
         result, onsets = simulate_hand(run.decoding.events, duration)
         files.append(figures.plot_hand(result.t, result.q, result.joint_names, run.decoding.events, onsets,
                                        out / "hand.png"))
+        files.append(figures.plot_grips(load("hand9"), BAND_GRIPS[:levels.n_bands], out / "grips.png"))
         selections = [(e, o) for e, o in zip(run.decoding.events, onsets) if e.kind == "select"]
         summary["motion_onsets_s"] = [_finite(o) for o in onsets]
         if score is not None:
