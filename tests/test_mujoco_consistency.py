@@ -10,13 +10,13 @@ import mujoco
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
-from scipy.integrate import solve_ivp
 
 import limbsim
 from limbsim.control.pd_gravity import PDGravity
 from limbsim.control.trajectory import rest_to_rest
 from limbsim.models.mjcf import ContactSettings, Mount, SceneObject, build_mujoco_model, fingertips, robot_mjcf
-from limbsim.sim.mujoco_sim import CoSimulation, MujocoPlant, consistency_model
+from limbsim.sim.mujoco_sim import (CoSimulation, MujocoPlant, consistency_model, inverse_dynamics_agreement,
+                                    pinocchio_zoh_trajectory, trajectory_agreement)
 
 
 def test_body_poses_match_pinocchio_frames(robot, rng):
@@ -42,49 +42,30 @@ def test_total_mass_and_fingertip_sensors(robot):
 @settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), name=st.sampled_from(["hand9", "arm15"]))
 def test_mj_inverse_matches_rnea(seed, name):
-    robot = limbsim.load(name)
-    plant = MujocoPlant(robot, consistency_model(robot))
-    rng = np.random.default_rng(seed)
-    q = robot.random_configuration(rng)
-    qd, qdd = rng.uniform(-3, 3, robot.n), rng.uniform(-10, 10, robot.n)
-    # Coulomb friction is a constraint in MuJoCo (frictionloss), disabled here; RNEA's model adds it.
-    expected = robot.inverse_dynamics(q, qd, qdd) - robot.coulomb * np.sign(qd)
-    got = plant.inverse_dynamics(q, qd, qdd)
-    assert np.max(np.abs(got - expected)) <= 1e-8 * np.max(np.abs(expected))
-
-
-def _pinocchio_zoh_run(robot, controller, reference, q0, period, steps):
-    """The Pinocchio plant under the same zero-order-hold controller, each interval solved tightly."""
-    x = np.r_[q0, np.zeros(robot.n)]
-    out = [q0.copy()]
-    controller.reset()
-    for k in range(steps):
-        t = k * period
-        tau = controller.torque(t, x[:robot.n], x[robot.n:], reference(t))
-        sol = solve_ivp(lambda _t, s: np.r_[s[robot.n:], robot.forward_dynamics(s[:robot.n], s[robot.n:], tau)],
-                        (t, t + period), x, method="DOP853", rtol=1e-12, atol=1e-12)
-        x = sol.y[:, -1]
-        out.append(x[:robot.n].copy())
-    return np.array(out)
+    assert inverse_dynamics_agreement(limbsim.load(name), samples=3, seed=seed) <= 1e-8
 
 
 def test_trajectories_agree_without_contact(robot):
-    period, duration = 1e-3, 1.0
-    plant = MujocoPlant(robot, consistency_model(robot, timestep=period, integrator="RK4"))
-    q0 = 0.5 * (robot.q_min + robot.q_max)
-    q1 = q0 + 0.2 * (robot.q_max - robot.q_min)
-    reference = rest_to_rest(q0, q1, duration=0.8).evaluate
-    omega = 30.0
-    inertia = np.diag(robot.mass_matrix(q0))
+    difference, excursion = trajectory_agreement(robot, duration=1.0, period=1e-3)
+    assert excursion > 0.1  # the robot really moved
+    assert difference < 1e-6
 
-    def controller():
-        return PDGravity(robot.copy(), kp=inertia * omega**2, kv=2 * omega * inertia)
 
+def test_mismatched_models_do_not_agree(hand9):
+    """The comparison can fail: a plant whose phalanx is 1 % heavier drifts away from the model."""
+    import dataclasses
+
+    frames = list(hand9.description.frames)
+    frames[2] = dataclasses.replace(frames[2], mass=1.01 * frames[2].mass)
+    heavier = limbsim.Robot(dataclasses.replace(hand9.description, frames=tuple(frames)))
+    plant = MujocoPlant(heavier, consistency_model(heavier))
+    q0 = 0.5 * (hand9.q_min + hand9.q_max)
     plant.set_state(q0)
-    mj = CoSimulation(plant, controller(), reference, period).run(duration)
-    pin_q = _pinocchio_zoh_run(robot, controller(), reference, q0, period, len(mj.t) - 1)
-    assert np.ptp(mj.q, axis=0).max() > 0.1  # the robot really moved
-    assert np.max(np.abs(mj.q - pin_q)) < 1e-6
+    reference = rest_to_rest(q0, q0 + 0.2, duration=0.4).evaluate
+    gains = dict(kp=np.diag(hand9.mass_matrix(q0)) * 900, kv=np.diag(hand9.mass_matrix(q0)) * 60)
+    mj = CoSimulation(plant, PDGravity(hand9.copy(), **gains), reference, 1e-3).run(0.5)
+    pin_q = pinocchio_zoh_trajectory(hand9, PDGravity(hand9.copy(), **gains), reference, q0, 1e-3, len(mj.t) - 1)
+    assert np.max(np.abs(mj.q - pin_q)) > 1e-5
 
 
 def test_export_rejects_bad_input(hand9):

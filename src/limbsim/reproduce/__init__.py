@@ -17,4 +17,5 @@ SECTIONS: dict[str, str] = {
     "position_control": "limbsim.reproduce.position_control:run",
     "emg": "limbsim.reproduce.emg:run",
     "cdmit": "limbsim.reproduce.cdmit:run",
+    "independent_physics": "limbsim.reproduce.independent_physics:run",
 }

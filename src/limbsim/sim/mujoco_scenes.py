@@ -323,12 +323,14 @@ def arm15_glass(quick: bool = False, mass: float = 0.05, radius: float = 0.02, m
     down = move + [0.0, 0.0, 0.003]
     postures = [
         posture(standoff, open_f), posture(at, open_f), posture(at, wrapped_f), posture(at, closed_f),
-        posture(up, closed_f), posture(up + move, closed_f), posture(down, closed_f), posture(down, wrapped_f),
-        posture(down, open_f), posture(down + standoff, open_f),
+        posture(up, closed_f), posture(up + move / 2, closed_f), posture(up + move, closed_f),
+        posture(down, closed_f), posture(down, wrapped_f), posture(down, open_f), posture(down + standoff, open_f),
     ]
     short = 0.6 if quick else 1.0
-    t = np.cumsum([0.0, short, 1.0, 0.5, 1.0, 1.5, 1.0, 0.4, 0.6, short])
-    names = ["approach", "grip", "grip", "lift", "carry", "place", "release", "release", "withdraw"]
+    # The carry stops half-way: joint-space quintics between distant postures would let the
+    # hand sag by centimetres in between.
+    t = np.cumsum([0.0, short, 1.0, 0.5, 1.0, 0.8, 0.8, 1.0, 0.4, 0.6, short])
+    names = ["approach", "grip", "grip", "lift", "carry", "carry", "place", "release", "release", "withdraw"]
     phases = [(name, float(t[k]), float(t[k + 1])) for k, name in enumerate(names)]
     tau_max = np.r_[np.full(6, 50.0), np.tile([0.3, 0.15, 0.08], 3)]
     controller = setup.controller("ctc", robot, robot.copy())

@@ -32,7 +32,8 @@ from .result import SimulationResult
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record"]
+__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record", "pinocchio_zoh_trajectory",
+           "trajectory_agreement", "inverse_dynamics_agreement"]
 
 #: Constraints switched off for the engine-consistency checks: no contacts, no joint
 #: limits, no Coulomb friction loss (Pinocchio's ABA has none of them).
@@ -305,3 +306,85 @@ class CoSimulation:
                 "timestep": float(plant.model.opt.timestep), "controller": type(self.controller).__name__}
         return Record(robot=plant.robot.name, joint_names=list(plant.robot.joint_names), t=t_rec, qpos=qpos,
                       touch=touch, bodies=bodies, meta=meta, **rec)
+
+
+# -- engine consistency (issue 6): MuJoCo against Pinocchio without contact ----------------
+
+
+def _consistency_controller(robot: "Robot", q0: np.ndarray, omega: float = 30.0):
+    """PD + gravity at bandwidth `omega` [rad/s] on every joint (gains from the diagonal of M(q0))."""
+    from ..control.pd_gravity import PDGravity
+
+    inertia = np.diag(robot.mass_matrix(q0))
+    return PDGravity(robot.copy(), kp=inertia * omega**2, kv=2 * omega * inertia)
+
+
+def pinocchio_zoh_trajectory(robot: "Robot", controller: Controller, reference: Callable[[float], Reference],
+                             q0, period: float, steps: int) -> np.ndarray:
+    """Joint positions of the Pinocchio plant under a zero-order-hold controller.
+
+    Each control interval is integrated with SciPy's DOP853 at rtol = atol = 1e-12
+    on :meth:`limbsim.Robot.forward_dynamics` (ABA), with the torque held, as
+    MuJoCo holds ``ctrl`` during a step.
+
+    Returns
+    -------
+    (steps + 1, n) ndarray
+        q at every tick, the first being `q0`.
+    """
+    from scipy.integrate import solve_ivp
+
+    n = robot.n
+    x = np.r_[np.asarray(q0, float), np.zeros(n)]
+    out = [x[:n].copy()]
+    controller.reset()
+    for k in range(steps):
+        t = k * period
+        tau = controller.torque(t, x[:n], x[n:], reference(t))
+        sol = solve_ivp(lambda _t, s: np.r_[s[n:], robot.forward_dynamics(s[:n], s[n:], tau)],
+                        (t, t + period), x, method="DOP853", rtol=1e-12, atol=1e-12)
+        x = sol.y[:, -1]
+        out.append(x[:n].copy())
+    return np.array(out)
+
+
+def trajectory_agreement(robot: "Robot", duration: float = 1.0, period: float = 1e-3) -> tuple[float, float]:
+    """Largest joint difference between MuJoCo (RK4) and Pinocchio (DOP853) on the same closed loop.
+
+    Both plants start at mid-range and follow a 0.8 s quintic move of a fifth
+    of each joint's range under the same PD + gravity controller (zero-order
+    hold at `period`, which is also MuJoCo's step). No contact, limits or
+    friction loss (:func:`consistency_model`).
+
+    Returns
+    -------
+    (float, float)
+        max |q_mujoco − q_pinocchio| [rad] and the largest joint excursion [rad].
+    """
+    from ..control.trajectory import rest_to_rest
+
+    plant = MujocoPlant(robot, consistency_model(robot, timestep=period, integrator="RK4"))
+    q0 = 0.5 * (robot.q_min + robot.q_max)
+    reference = rest_to_rest(q0, q0 + 0.2 * (robot.q_max - robot.q_min), duration=0.8 * duration).evaluate
+    plant.set_state(q0)
+    mj = CoSimulation(plant, _consistency_controller(robot, q0), reference, period).run(duration)
+    pin_q = pinocchio_zoh_trajectory(robot, _consistency_controller(robot, q0), reference, q0, period, len(mj.t) - 1)
+    return float(np.max(np.abs(mj.q - pin_q))), float(np.ptp(mj.q, axis=0).max())
+
+
+def inverse_dynamics_agreement(robot: "Robot", samples: int = 50, seed: int = 0) -> float:
+    """Largest relative difference ``max|τ_mj − τ_rnea| / max|τ_rnea|`` at random states.
+
+    Positions within the limits, velocities in ±3, accelerations in ±10 (SI);
+    Coulomb friction is left out of both (MuJoCo's friction loss is a constraint).
+    """
+    plant = MujocoPlant(robot, consistency_model(robot))
+    rng = np.random.default_rng(seed)
+    worst = 0.0
+    for _ in range(samples):
+        q = robot.random_configuration(rng)
+        qd, qdd = rng.uniform(-3, 3, robot.n), rng.uniform(-10, 10, robot.n)
+        expected = robot.inverse_dynamics(q, qd, qdd) - robot.coulomb * np.sign(qd)
+        got = plant.inverse_dynamics(q, qd, qdd)
+        worst = max(worst, float(np.max(np.abs(got - expected)) / np.max(np.abs(expected))))
+    return worst
