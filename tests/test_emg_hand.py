@@ -83,3 +83,26 @@ def test_emg_file_to_completed_grip_on_hand9(tmp_path, hand9):
 def test_motion_onset_is_nan_without_motion():
     t = np.linspace(0, 1, 11)
     assert np.isnan(motion_onsets(t, np.zeros((11, 2)), [IntentEvent(0.5, "select", 1)])[0])
+
+
+def test_two_site_control_drives_hand9(hand9):
+    """Two-site levels → closure → joint reference → hand9 under computed torque: the hand follows the closure."""
+    from limbsim.emg import decode_two_site
+    from limbsim.emg.hand_link import closure_reference, track_reference
+
+    fs = 500.0
+    seg = lambda a, s: np.full(int(s * fs), a)
+    flexor = np.r_[seg(0, 0.5), seg(0.4, 1.0), seg(0, 0.5), seg(0, 0.6), seg(0, 0.9)]
+    extensor = np.r_[seg(0, 0.5), seg(0, 1.0), seg(0, 0.5), seg(0.4, 0.6), seg(0, 0.9)]
+    d = decode_two_site(np.column_stack([flexor, extensor]), fs)
+    duration = 3.4
+    ref = closure_reference(d.closure, d.grip, fs, hand9.joint_names)
+    result = track_reference(ref, duration, hand9)
+    pinch = grip_setpoint(BAND_GRIPS[0], hand9.joint_names)  # grip 1, tip_pinch (no switch)
+    peak = int(round(2.0 * fs))                               # after closing, before opening
+    assert 0.2 < d.closure[peak] < 1.0
+    k = int(np.searchsorted(result.t, 2.0))
+    np.testing.assert_allclose(result.q[k], d.closure[peak] * pinch, atol=np.radians(0.5))
+    expected_end = d.closure[-1] * pinch
+    np.testing.assert_allclose(result.q[-1], expected_end, atol=np.radians(0.5))
+    assert d.closure[-1] < d.closure[peak]                    # the extensor opened it partly

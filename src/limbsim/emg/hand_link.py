@@ -26,12 +26,12 @@ import numpy as np
 from ..control.computed_torque import ComputedTorque
 from ..control.grips import grip_setpoint
 from ..control.presets import position_setup
-from ..control.trajectory import Trajectory, hold, rest_to_rest
+from ..control.trajectory import Trajectory, hold, rest_to_rest, through_via_points
 from ..robot import Robot, load
 from ..sim import SimulationResult, simulate
 from .level import IntentEvent
 
-__all__ = ["BAND_GRIPS", "grip_reference", "motion_onsets", "simulate_hand"]
+__all__ = ["BAND_GRIPS", "grip_reference", "closure_reference", "motion_onsets", "simulate_hand", "track_reference"]
 
 BAND_GRIPS = ("tip_pinch", "tripod", "lateral", "power")
 #: Joint movement that counts as motion onset [rad] (1°).
@@ -98,6 +98,55 @@ def grip_reference(events: list[IntentEvent], joint_names, duration: float, move
     return reference
 
 
+def closure_reference(closure, grips, sample_rate: float, joint_names, step_s: float = 0.05,
+                      band_grips: tuple[str, ...] = BAND_GRIPS) -> Trajectory:
+    """Joint reference for proportional or two-site control: the closure scales the active grip.
+
+    ``q(t) = closure(t) · q_grip(t)``, sampled every `step_s` and joined by the
+    smooth via-point trajectory, so 0 is the open hand and 1 the full grip. A grip
+    switch while the hand is partly closed moves it to the new grip within one step.
+
+    Parameters
+    ----------
+    closure : (n,) array_like
+        0 open … 1 closed, e.g. :func:`~limbsim.emg.proportional.closure_from_speed`
+        or :attr:`~limbsim.emg.two_site.TwoSiteDecoding.closure`.
+    grips : int or (n,) array_like of int
+        Active grip per sample, 1-based into `band_grips`.
+    sample_rate : float
+        Rate of `closure` [Hz].
+    joint_names : sequence of str
+    step_s : float
+        Spacing of the via points [s].
+
+    Returns
+    -------
+    Trajectory
+        From t = 0 to the last via point.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> ref = closure_reference(np.linspace(0, 1, 201), 4, 100.0, hand.joint_names)
+    >>> np.degrees(ref.evaluate(2.0).q[:3]).round(6).tolist()
+    [86.0, 74.0, 57.0]
+    """
+    c = np.asarray(closure, dtype=float)
+    if c.ndim != 1 or c.size < 2 or not np.all((c >= 0) & (c <= 1)):
+        raise ValueError("closure must be an (n,) array of values in [0, 1] with n >= 2")
+    g = np.broadcast_to(np.asarray(grips, dtype=int), c.shape)
+    if np.any((g < 1) | (g > len(band_grips))):
+        raise ValueError(f"grips must be 1..{len(band_grips)} (band_grips {band_grips})")
+    if not (sample_rate > 0 and step_s > 0):
+        raise ValueError(f"sample_rate and step_s must be positive, got {sample_rate} and {step_s}")
+    stride = max(1, int(round(step_s * sample_rate)))
+    index = np.r_[np.arange(0, c.size - 1, stride), c.size - 1]
+    postures = {k: grip_setpoint(band_grips[k - 1], joint_names) for k in set(g[index].tolist())}
+    points = np.array([c[i] * postures[int(g[i])] for i in index])
+    return through_via_points(index / sample_rate, points)
+
+
 def motion_onsets(t, q, events: list[IntentEvent], threshold: float = MOTION_THRESHOLD) -> list[float]:
     """Time at which the hand starts to move after each event, NaN if it does not.
 
@@ -143,7 +192,8 @@ def simulate_hand(events: list[IntentEvent], duration: float, robot: Robot | Non
 
     The controller is seed 000's computed-torque loop with the Table 2.2 gains
     (:func:`limbsim.control.presets.position_setup`), sampled at `control_rate`
-    with zero-order hold, on the robot's own dynamics (exact internal model).
+    with zero-order hold, on the robot's own dynamics (exact internal model);
+    see :func:`track_reference`.
 
     Parameters
     ----------
@@ -165,8 +215,21 @@ def simulate_hand(events: list[IntentEvent], duration: float, robot: Robot | Non
         The closed-loop log and the motion onset after each event (NaN if none).
     """
     robot = robot or load("hand9")
-    setup = position_setup(robot)
     reference = grip_reference(events, robot.joint_names, duration, move_time)
-    result = simulate(robot, ComputedTorque(robot, setup.kp, setup.kv), reference, duration,
-                      control_rate=control_rate, progress=progress)
+    result = track_reference(reference, duration, robot, control_rate, progress)
     return result, motion_onsets(result.t, result.q, events)
+
+
+def track_reference(reference: Trajectory, duration: float, robot: Robot | None = None,
+                    control_rate: float = 1000.0,
+                    progress: Callable[[float], None] | None = None) -> SimulationResult:
+    """Simulate hand9 tracking a joint reference (from :func:`grip_reference` or :func:`closure_reference`).
+
+    Seed 000's computed-torque loop with the Table 2.2 gains, at `control_rate`
+    [Hz] with zero-order hold, on the robot's own dynamics; `duration` [s] is a
+    whole number of control periods.
+    """
+    robot = robot or load("hand9")
+    setup = position_setup(robot)
+    return simulate(robot, ComputedTorque(robot, setup.kp, setup.kv), reference, duration,
+                    control_rate=control_rate, progress=progress)
