@@ -15,7 +15,7 @@ The pieces, in signal order:
 
 from .calibration import Calibration
 from .filters import ChainConfig, EnvelopeStream, envelope_offline
-from .hand_link import BAND_GRIPS, grip_reference, motion_onsets
+from .hand_link import BAND_GRIPS, closure_reference, grip_reference, motion_onsets, simulate_hand, track_reference
 from .level import IntentEvent, LevelConfig, LevelDecoder, decode_levels
 from .pipeline import LevelRun, run_level_decoder
 from .proportional import ProportionalConfig, closure_from_speed, force_setpoint, proportional_command
@@ -25,8 +25,8 @@ from .synthetic import SyntheticConfig, level_session, parse_pattern, synthesize
 from .two_site import TwoSiteConfig, TwoSiteDecoder, decode_two_site
 
 __all__ = [
-    "Calibration", "ChainConfig", "EnvelopeStream", "envelope_offline", "BAND_GRIPS", "grip_reference",
-    "motion_onsets", "IntentEvent", "LevelConfig", "LevelDecoder", "decode_levels", "LevelRun",
+    "Calibration", "ChainConfig", "EnvelopeStream", "envelope_offline", "BAND_GRIPS", "closure_reference",
+    "grip_reference", "motion_onsets", "simulate_hand", "track_reference", "IntentEvent", "LevelConfig", "LevelDecoder", "decode_levels", "LevelRun",
     "run_level_decoder", "ProportionalConfig", "closure_from_speed", "force_setpoint", "proportional_command",
     "Recording", "RecordingError", "RecordingWarning", "read_recording", "write_csv", "write_wav", "TacScore",
     "score_trials", "SyntheticConfig", "level_session", "parse_pattern", "synthesize_emg", "TwoSiteConfig",
