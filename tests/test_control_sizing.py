@@ -89,9 +89,9 @@ def test_arm15_carried_inertias_are_close_to_table_2_15():
     rows = size_actuators(arm, rest_to_rest(arm.q_zero, arm.q_zero, 0.1), 0.1, samples=3)
     for r in rows:
         thesis_inertia = THESIS_TABLE_2_16[r.joint][0]
-        if r.joint.split("_")[0] in ("middle", "index", "thumb"):  # the same pieces as the CAD composites
+        if r.joint.split("_")[0] in ("middle", "index", "thumb") or r.joint == "forearm_pronation":
             assert r.carried_inertia == pytest.approx(thesis_inertia, rel=0.07), r.joint
-        elif r.joint != "forearm_pronation":  # pose-dependent, and the CAD composites hold 53 g more
+        else:  # the CAD composites hold 53 g more (docs/errata.md, arm15 entry 5)
             assert r.carried_inertia == pytest.approx(thesis_inertia, rel=0.25), r.joint
 
 
