@@ -23,6 +23,8 @@ import numpy as np
 from .. import load
 from ..control.internal_model import perturbed_model
 from ..control.presets import position_setup
+from ..control.trajectory import hold
+from ..dynamics.sizing import THESIS_TABLE_2_16, size_actuators
 from ..sim import SimulationDiverged, simulate
 from ..viz.tracking import plot_error_comparison, plot_errors, plot_references
 from .report import Comparison, ReportContext, Section, fmt
@@ -108,14 +110,37 @@ def _robot_section(name: str, ctx: ReportContext) -> tuple[list[Comparison], lis
     return comparisons, figures, notes
 
 
+def _sizing_rows(ctx: ReportContext) -> list[Comparison]:
+    """arm15 actuator sizing (seed 002 §2.7) along the Table 3.2–3.3 set-point motion."""
+    ctx.progress("position control: arm15 actuator sizing")
+    arm = load("arm15")
+    setup = position_setup(arm)
+    at_rest = size_actuators(arm, hold(arm.q_zero, 0.1), 0.1, samples=2)
+    moving = size_actuators(arm, setup.trajectory(arm.q_zero, 1.0, 0.0), 1.0, samples=201 if ctx.quick else 1001)
+    rows = []
+    for rest, move in zip(at_rest, moving):
+        inertia, alpha, torque = THESIS_TABLE_2_16[move.joint]
+        rows.append(Comparison(
+            f"arm15 {move.joint}: carried inertia A_jj − Ia at q = 0 [kg·m²]", f"Table 2.15: {fmt(inertia)}",
+            fmt(rest.carried_inertia), None, f"{100 * (rest.carried_inertia / inertia - 1):+.0f} %"))
+        motor = move.motor.name.split(" (")[0] if move.motor else "none in Table 2.16"
+        rows.append(Comparison(
+            f"arm15 {move.joint}: peak / RMS torque along the 1 s set-point motion [N·m]; motor",
+            f"Table 2.16: I·α = {fmt(torque)} (α = {alpha} rad/s²)",
+            f"{fmt(move.peak_torque)} / {fmt(move.rms_torque)}; {motor}", None,
+            "inverse dynamics with gravity and coupling; the thesis's I·α has neither"))
+    return rows
+
+
 def run(ctx: ReportContext) -> Section:
-    """Computed-torque tracking of hand9 and arm15 next to the theses' errors."""
+    """Computed-torque tracking of hand9 and arm15 next to the theses' errors; arm15 sizing."""
     comparisons, figures, notes = [], [], []
     for name in ("hand9", "arm15"):
         c, f, n = _robot_section(name, ctx)
         comparisons += c
         figures += f
         notes += n
+    comparisons += _sizing_rows(ctx)
     text = (
         "Closed-loop simulation of the plant's forward dynamics (Pinocchio ABA, rotor inertias included) "
         "driven by computed torque with the theses' gains (seed 000 Table 2.2; seed 002 Tables 3.2–3.3) "
@@ -129,7 +154,11 @@ def run(ctx: ReportContext) -> Section:
         "its stability limit (a closed-loop pole at z = −1), so a model whose inertias are 20 % too large "
         "(effective Kv·T = 2.4) diverges at 1 kHz while it is stable in continuous time; the decentralised "
         "PID, which sees the coupled inertia through its gains, needs a faster loop still. Nothing was tuned: "
-        "every gain is the thesis's." + ("\n\n" + " ".join(notes) if notes else "")
+        "every gain is the thesis's.\n\n"
+        "Actuator sizing (seed 002 §2.7, Tables 2.15–2.16; `limbsim size arm15`): the carried inertia of each "
+        "joint is the diagonal of the mass matrix less the rotor, next to the CAD composites of Table 2.15; the "
+        "torques are the inverse dynamics along the set-point motion, next to the thesis's I·α, with the "
+        "smallest Table 2.16 motor that covers peak and RMS torque." + ("\n\n" + " ".join(notes) if notes else "")
     )
     return Section(title="Position control: computed torque (seed 000 §3.1, seed 002 §3.2)", text=text,
                    comparisons=comparisons, figures=figures)
