@@ -183,9 +183,12 @@ class Mount:
         named ``mount_<axis>``, each servoed by a position actuator of stiffness
         `kp` (the arm that carries a hand). Empty: the base is fixed.
     kp : float
-        Position-servo stiffness [N/m]; the servo's damping is critical for `mass`.
+        Position-servo stiffness [N/m]; the servo's damping (on the slide joints) is
+        critical for `mass` + `payload`.
     mass : float
         Mass of the mount body [kg]; its weight is compensated (``gravcomp``).
+    payload : float
+        Mass the servo is expected to carry besides the mount (robot and object) [kg].
     attachments : tuple of SceneObject
         Fixed geometry carried by the mount (a palm), positions in the robot's
         world frame; their `mass` is ignored; like the robot's links they touch
@@ -197,6 +200,7 @@ class Mount:
     slides: tuple[str, ...] = ()
     kp: float = 2000.0
     mass: float = 0.3
+    payload: float = 0.2
     attachments: tuple[SceneObject, ...] = ()
 
     def __post_init__(self):
@@ -208,8 +212,8 @@ class Mount:
         for axis in self.slides:
             if axis not in ("x", "y", "z"):
                 raise ValueError(f"slides must name axes 'x', 'y' or 'z', got {axis!r}")
-        if not self.kp > 0 or not self.mass > 0:
-            raise ValueError("kp and mass must be > 0")
+        if not self.kp > 0 or not self.mass > 0 or not self.payload >= 0:
+            raise ValueError(f"kp and mass must be > 0 and payload >= 0, got {self.kp}, {self.mass}, {self.payload}")
 
 
 def fingertips(robot: "Robot") -> list[str]:
@@ -343,24 +347,23 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
             # The slide axis is a scene axis, written in the mount body's (rotated) frame.
             local = R.T @ np.eye(3)["xyz".index(axis)]
             ET.SubElement(robot_root, "joint", name=f"mount_{axis}", type="slide", axis=_fmt(local),
-                          damping=repr(2 * math.sqrt(mount.kp * (mount.mass + 0.2))))
+                          damping=repr(2 * math.sqrt(mount.kp * (mount.mass + mount.payload))))
         for att in mount.attachments:
             _object_geom(robot_root, att, att.pos, att.euler, with_mass=False, bits=_ROBOT_BITS)
 
     children = _children(robot)
     radii = {}
     bodies = {0: robot_root}
-    # The universe "body" of Pinocchio is the robot's base: its capsules form the palm's skeleton.
-    base_lengths = [float(np.linalg.norm(p - model.frames[robot.frame_id(BASE)].placement.translation))
-                    for p in children[0]]
     for j in range(1, model.njoints):
         inertia = model.inertias[j]
         radii[j] = _radius(inertia.mass, [float(np.linalg.norm(p)) for p in children[j]], min_radius, max_radius)
+    # Pinocchio's universe is the robot's base: capsules from the base frame to the first
+    # joints sketch the palm, as thick as the links they carry on average.
     radii[0] = float(np.mean([radii[j] for j in range(1, model.njoints) if model.parents[j] == 0]))
     base_origin = model.frames[robot.frame_id(BASE)].placement.translation
-    for p, length in zip(children[0], base_lengths):
-        if length > 1e-9:
-            ET.SubElement(robot_root, "geom", name=f"base_link_{len(robot_root)}", type="capsule",
+    for k, p in enumerate(children[0]):
+        if np.linalg.norm(p - base_origin) > 1e-9:
+            ET.SubElement(robot_root, "geom", name=f"base_link{k}", type="capsule",
                           fromto=_fmt(np.concatenate([base_origin, p])), size=repr(radii[0]),
                           rgba="0.35 0.35 0.4 1", friction=_fmt(settings.friction), mass="0", **_ROBOT_BITS)
 
