@@ -85,10 +85,11 @@ class PositionSetup:
 
         ``"ctc"`` uses Kp, Kv as they are, with `model` (default `robot`) as its
         internal model. The decentralised baselines ``"pid"`` and ``"pd-gravity"``
-        work in torque, so they get the same gains times each joint's diagonal
-        inertia ``A_jj`` at the goal: on a decoupled joint without gravity they
-        then have the computed-torque loop's poles. The PID adds
-        ``Ki = PID_INTEGRAL_RATE · Kp``.
+        work in torque, so they get the same gains times each joint's effective
+        inertia ``1 / (A⁻¹)_jj`` at the goal (the inertia the joint feels with the
+        others free; the diagonal ``A_jj`` is larger and made the 10 kHz loop
+        diverge): a lone joint without gravity then has the computed-torque
+        loop's poles. The PID adds ``Ki = PID_INTEGRAL_RATE · Kp``.
         """
         if kind not in CONTROLLERS:
             raise ValueError(f"kind must be one of {CONTROLLERS}, got {kind!r}")
