@@ -14,8 +14,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from limbsim.control.robust import DiscreteController, synthesise
-from limbsim.control.robust.finger_design import (TUNED_INPUT_DISTURBANCE, TUNED_RAMP, TUNED_WEIGHTS, design,
-                                                  monte_carlo)
+from limbsim.control.robust.finger_design import TUNED_INPUT_DISTURBANCE, TUNED_WEIGHTS, design, monte_carlo, tuned_design
 from limbsim.control.robust.hinf import THESIS_WEIGHTS, load_weights
 from limbsim.linkage.dynamics import FingerDynamics
 from limbsim.linkage.kinematics import Linkage, LoopClosureError
@@ -147,8 +146,7 @@ def test_thesis_weights_force_gamma_at_least_ten_and_erratum_7():
 
 
 def test_tuned_design_specifications():
-    d = design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
-               evaluate_nonlinear=False)
+    d = tuned_design(evaluate_nonlinear=False)
     assert d.gamma_opt < 10
     assert d.margins["stable"]
     assert d.margins["phase_margin_deg"] > 45 and d.margins["gain_margin_db"] > 6
@@ -157,7 +155,7 @@ def test_tuned_design_specifications():
     Gd = control.c2d(linearise(), d.discrete.Ts, "zoh")
     cl = control.feedback(Gd * d.discrete.to_ss(), 1)
     assert np.max(np.abs(control.poles(cl))) < 1
-    mc = monte_carlo(d.discrete, n=4, ramp_time=d.ramp_time, t_end=0.6)
+    mc = monte_carlo(d.discrete, n=4, ramp_time=d.ramp_time, feedforward=d.feedforward, t_end=0.6)
     assert np.all(mc["peak_voltage"] <= 5.0 + 1e-12)
 
 

@@ -121,8 +121,7 @@ def simulate_command(
     import matplotlib.pyplot as plt
 
     from ..control.robust import step_metrics
-    from ..control.robust.finger_design import (TUNED_INPUT_DISTURBANCE, TUNED_RAMP, TUNED_WEIGHTS, design,
-                                                design_pid)
+    from ..control.robust.finger_design import design_pid, tuned_design
     from ..linkage.simulate import Draws, SimConfig, simulate
 
     if controller not in ("hinf", "pid"):
@@ -132,10 +131,9 @@ def simulate_command(
     if not t_end > 0:
         fail(f"--t-end must be positive, got {t_end}")
     with console.status("designing the controller"):
-        d = (design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
-                    evaluate_nonlinear=False) if controller == "hinf" else design_pid(evaluate_nonlinear=False))
+        d = tuned_design(evaluate_nonlinear=False) if controller == "hinf" else design_pid(evaluate_nonlinear=False)
     try:
-        cfg = SimConfig(reference=reference, t_end=t_end, ramp_time=d.ramp_time,
+        cfg = SimConfig(reference=reference, t_end=t_end, ramp_time=d.ramp_time, feedforward=d.feedforward,
                         disturbance=0.01 if disturbance else 0.0, noise=0.004 if noise else 0.0)
         with console.status("simulating"):
             res = simulate(d.discrete, cfg, Draws.friction_cases([friction]))

@@ -57,6 +57,10 @@ class SimConfig:
     ramp_time : float
         0 for a step reference; otherwise the reference moves from 0 to `reference` along a
         quintic rest-to-rest path of this duration [s] (a reference prefilter, 2-DOF).
+    feedforward : bool
+        Add the nominal model's voltage along the reference path (inverse dynamics with the
+        shipped parameters: S·r̈ + ½S'·ṙ² − Q_g + damping·ṙ + Coulomb, over k_f) to the
+        controller's output. Needs ramp_time > 0.
     """
 
     reference: float = 0.017
@@ -72,14 +76,23 @@ class SimConfig:
     noise: float = 0.0
     seed: int = 0
     ramp_time: float = 0.0
+    feedforward: bool = False
 
     def reference_at(self, t):
         """The reference r(t) [m] seen by the controller."""
+        return self.reference_path(t)[0]
+
+    def reference_path(self, t):
+        """(r, ṙ, r̈) at times t [m, m/s, m/s²]."""
         t = np.asarray(t, dtype=float)
         if self.ramp_time == 0:
-            return np.full_like(t, self.reference)
-        tau = np.clip(t / self.ramp_time, 0.0, 1.0)
-        return self.reference * tau ** 3 * (10 - 15 * tau + 6 * tau * tau)
+            return np.full_like(t, self.reference), np.zeros_like(t), np.zeros_like(t)
+        T = self.ramp_time
+        tau = np.clip(t / T, 0.0, 1.0)
+        r = self.reference * tau ** 3 * (10 - 15 * tau + 6 * tau * tau)
+        rd = self.reference * 30 * tau ** 2 * (1 - tau) ** 2 / T
+        rdd = self.reference * 60 * tau * (1 - tau) * (1 - 2 * tau) / T ** 2
+        return r, rd, rdd
 
     def __post_init__(self):
         for name in ("t_end", "Ts", "saturation", "offset_band", "disturbance_frequency"):
@@ -91,6 +104,8 @@ class SimConfig:
                 raise ValueError(f"{name} must be ≥ 0, got {getattr(self, name)!r}")
         if not np.isfinite(self.reference):
             raise ValueError(f"reference must be finite, got {self.reference!r}")
+        if self.feedforward and self.ramp_time == 0:
+            raise ValueError("feedforward needs a reference path: set ramp_time > 0")
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             raise ValueError(f"substeps must be an integer ≥ 1, got {self.substeps!r}")
 
@@ -225,7 +240,16 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
     K = int(round(config.t_end / config.Ts)) + 1
     t = np.arange(K) * config.Ts
     rng = np.random.default_rng(config.seed)
-    r_t = config.reference_at(t)
+    r_t, rd_t, rdd_t = config.reference_path(t)
+    u_ff = np.zeros_like(t)
+    if config.feedforward:
+        # the nominal model along the path (the controller does not know the draw)
+        nominal = tables.curves(np.ones((1, 7)))
+        S_n, dS_n, Qg_n = (np.interp(r_t, xg, nominal[k][0]) for k in ("S", "dS", "Qg"))
+        kf_n = dyn.force_per_volt
+        force = (S_n * rdd_t + 0.5 * dS_n * rd_t ** 2 - Qg_n + (dyn.motor_damping + p.viscous_coefficient()) * rd_t
+                 + p.coulomb_force() * np.tanh(rd_t / vs))
+        u_ff = force / kf_n
     x, v = np.zeros(N), np.zeros(N)
     xc = np.zeros((N, controller.order))
     out = {k: np.zeros((N, K)) for k in ("x", "y", "u", "u_ctrl")}
@@ -235,7 +259,7 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         y = x + d_o
         noise = rng.uniform(-config.noise, config.noise, N) if config.noise > 0 else 0.0
         e = r_t[k] - (y + noise)
-        u_c = xc @ controller.C + controller.D * e
+        u_c = xc @ controller.C + controller.D * e + u_ff[k]
         xc = xc @ controller.A.T + np.outer(e, controller.B)
         u_cmd = u_c + (width * np.tanh(u_c / config.offset_band) if config.offset_compensation else 0.0)
         u_term = np.clip(u_cmd, -config.saturation, config.saturation)

@@ -15,9 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..control.robust import synthesise  # noqa: E402
-from ..control.robust.finger_design import (FRICTION_CASES, REFERENCES, TUNED_INPUT_DISTURBANCE,  # noqa: E402
-                                            TUNED_RAMP, TUNED_WEIGHTS, design, design_pid, monte_carlo,
-                                            synthesis_plant)
+from ..control.robust.finger_design import (FRICTION_CASES, TUNED_INPUT_DISTURBANCE, TUNED_RAMP,  # noqa: E402
+                                            TUNED_WEIGHTS, design, design_pid, monte_carlo, synthesis_plant,
+                                            tuned_design)
 from ..control.robust.hinf import THESIS_WEIGHTS, generalised_plant  # noqa: E402
 from ..linkage.dynamics import FingerDynamics  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
@@ -171,8 +171,7 @@ def run(ctx: ReportContext) -> Section:
 
     # --- tuned design and PID ------------------------------------------------------------
     ctx.progress("cdmit: H-infinity, tuned weights")
-    d_tu = design(TUNED_WEIGHTS, dyn, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
-                  tables=tables, name="H∞, limbsim weights + 0.2 s prefilter")
+    d_tu = tuned_design(dyn=dyn, tables=tables)
     ctx.progress("cdmit: PID")
     d_pid = design_pid(dyn, tables=tables)
     for d in (d_tu, d_pid):
@@ -184,8 +183,8 @@ def run(ctx: ReportContext) -> Section:
     rows += _metrics_rows(d_tu, "0.2 s, < 5 %, ≤ 5 V (§4.1); −50 % friction: 6 % overshoot (Fig. 4.8)")
     rows += _metrics_rows(d_pid, "PID: 12 % overshoot, exceeds 5 V (Figs 4.6–4.7)")
     text.append(f"Weight sets: thesis — {THESIS_WEIGHTS.describe()}; limbsim — {TUNED_WEIGHTS.describe()}, with an "
-                f"input-disturbance channel of weight {TUNED_INPUT_DISTURBANCE:g} V and a {TUNED_RAMP:g} s quintic "
-                "reference prefilter. Bang-bang at the full 5 V (3.5 V past the dead zone) needs 0.18–0.23 s "
+                f"input-disturbance channel of weight {TUNED_INPUT_DISTURBANCE:g} V, a {TUNED_RAMP:g} s quintic "
+                "reference prefilter and the nominal model's feedforward voltage along it. Bang-bang at the full 5 V (3.5 V past the dead zone) needs 0.18–0.23 s "
                 "to reach 1.7–2.15 cm with friction ±50 %, so a 0.3 s settling leaves almost no room for a linear loop.")
 
     # --- figures: S and T, steps, friction, disturbance ----------------------------------
@@ -211,7 +210,8 @@ def run(ctx: ReportContext) -> Section:
     t_end = 1.0
     fig, (ay, au) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for d in (d_th, d_tu, d_pid):
-        res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time), tables=tables)
+        res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time,
+                                                      feedforward=d.feedforward), tables=tables)
         ay.plot(res.t, res.y[0] * 100, label=d.name)
         au.plot(res.t, res.u[0], label=d.name)
     t_ol = np.linspace(0, t_end, 501)
@@ -230,7 +230,8 @@ def run(ctx: ReportContext) -> Section:
     figures.append(("cdmit_steps.png", "robust vs PID vs open loop, position and voltage"))
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    res = simulate(d_tu.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d_tu.ramp_time),
+    res = simulate(d_tu.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d_tu.ramp_time,
+                                            feedforward=d_tu.feedforward),
                    Draws.friction_cases(FRICTION_CASES), tables)
     for i, f in enumerate(FRICTION_CASES):
         axes[0].plot(res.t, res.y[i] * 100, label=f"friction ×{f:g}")
@@ -238,7 +239,7 @@ def run(ctx: ReportContext) -> Section:
     axes[0].legend(fontsize=7)
     for d in (d_tu, d_pid):
         rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=8.0, ramp_time=d.ramp_time, disturbance=0.01,
-                                            noise=0.004), tables=tables)
+                                            noise=0.004, feedforward=d.feedforward), tables=tables)
         axes[1].plot(rd.t, rd.y[0] * 100, lw=0.7, label=f"{d.name}, peak |u| {np.max(np.abs(rd.u[0])):.1f} V")
     axes[1].set_title("1 cm, 1 rad/s disturbance + ±4 mm noise (Figs 4.9–4.10)")
     axes[1].legend(fontsize=7)
@@ -253,7 +254,7 @@ def run(ctx: ReportContext) -> Section:
     # --- Monte Carlo --------------------------------------------------------------------
     n = 20 if ctx.quick else 200
     ctx.progress(f"cdmit: Monte Carlo, {n} draws")
-    mc = monte_carlo(d_tu.discrete, n=n, ramp_time=d_tu.ramp_time, tables=tables)
+    mc = monte_carlo(d_tu.discrete, n=n, ramp_time=d_tu.ramp_time, feedforward=d_tu.feedforward, tables=tables)
     for key, unit in (("overshoot", "%"), ("settling_time", "s"), ("peak_voltage", "V")):
         v = mc[key]
         finite = v[np.isfinite(v)]

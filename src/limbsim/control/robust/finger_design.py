@@ -22,19 +22,23 @@ from .hinf import THESIS_WEIGHTS, Weights, reduce_controller, synthesise
 from .pid import tune_pid
 
 __all__ = ["TUNED_WEIGHTS", "REFERENCES", "FRICTION_CASES", "FingerDesign", "design", "design_pid",
-           "evaluate", "monte_carlo", "synthesis_plant"]
+           "evaluate", "monte_carlo", "synthesis_plant", "tuned_design"]
 
 #: The thesis's references (Figs 4.15, 4.17) [m] and friction cases (§4.2, ±50 %).
 REFERENCES = (0.017, 0.0215)
 FRICTION_CASES = (0.5, 1.0, 1.5)
 
 #: limbsim's weight set for the finger built from the tables (see docs/cdmit.md):
-#: W_S with crossover ~20 rad/s and a near-integrator, small W_U, W_T rolling off noise;
-#: used with an input-disturbance channel of weight 3 and a 0.2 s quintic prefilter.
-TUNED_WEIGHTS = Weights(ws=((1 / 1.5, 20.0), (1.0, 20.0 * 1e-4)), wu=((0.003,), (1.0,)),
-                        wt=((1 / 50, 0.05), (1 / 1000, 1.0)), name="limbsim tuned")
-TUNED_INPUT_DISTURBANCE = 3.0
-TUNED_RAMP = 0.2
+#: W_S = (s/1.5 + 40)/(s + 0.04) (crossover ~36 rad/s, |S| peak ≤ 1.5γ, near-integrator),
+#: W_U = 1e-4 (the plant needs ~4000 V/m at crossover), W_T = (s/300 + 0.05)/(s/6000 + 1)
+#: (noise roll-off above ~300 rad/s); with an input-disturbance channel of weight 30 V
+#: (Coulomb friction and the dead zone's residue act at the plant input), a 0.25 s
+#: quintic reference prefilter and the nominal model's feedforward voltage.
+TUNED_WEIGHTS = Weights(ws=((1 / 1.5, 40.0), (1.0, 40.0 * 1e-3)), wu=((1e-4,), (1.0,)),
+                        wt=((1 / 300, 0.05), (1 / 6000, 1.0)), name="limbsim tuned")
+TUNED_INPUT_DISTURBANCE = 30.0
+TUNED_RAMP = 0.25
+TUNED_FEEDFORWARD = True
 
 
 def synthesis_plant(G: control.StateSpace, shift: float = 1e-4) -> control.StateSpace:
@@ -60,6 +64,7 @@ class FingerDesign:
     margins : dict from :func:`loop_report` (with Kr on the linear plant)
     discrete : DiscreteController
     ramp_time : float  (reference prefilter; 0 = step)
+    feedforward : bool  (nominal-model feedforward along the prefiltered reference)
     metrics : dict (reference, friction scale) -> StepMetrics on the nonlinear finger
     """
 
@@ -74,6 +79,7 @@ class FingerDesign:
     margins: dict
     discrete: DiscreteController
     ramp_time: float = 0.0
+    feedforward: bool = False
     metrics: dict = field(default_factory=dict)
 
     def meets_targets(self) -> bool:
@@ -82,12 +88,13 @@ class FingerDesign:
 
 
 def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: FingerTables | None = None,
-             t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES) -> dict:
+             t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES, feedforward: bool = False) -> dict:
     """Step metrics on the nonlinear finger for each (reference, friction scale)."""
     tables = tables if tables is not None else FingerTables()
     out = {}
     for r in references:
-        res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time),
+        res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
+                                             feedforward=feedforward),
                        Draws.friction_cases(frictions), tables)
         for i, f in enumerate(frictions):
             out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u[i])
@@ -95,7 +102,7 @@ def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: Fin
 
 
 def design(weights: Weights = THESIS_WEIGHTS, dyn: FingerDynamics | None = None, *, input_disturbance=None,
-           ramp_time: float = 0.0, reduced_order: int | None = None, Ts: float = 1e-3, name: str = "",
+           ramp_time: float = 0.0, feedforward: bool = False, reduced_order: int | None = None, Ts: float = 1e-3, name: str = "",
            tables: FingerTables | None = None, evaluate_nonlinear: bool = True) -> FingerDesign:
     """Synthesise, reduce, discretise and evaluate an H∞ controller for the finger.
 
@@ -120,9 +127,9 @@ def design(weights: Weights = THESIS_WEIGHTS, dyn: FingerDynamics | None = None,
     disc = DiscreteController.from_continuous(Kr, Ts, name="cdmit_hinf")
     out = FingerDesign(name=name or weights.name, K=d.K, Kr=Kr, gamma_opt=d.gamma_opt, gamma=d.gamma,
                        order=d.order, reduced_order=reduced_order, reduction_error=err,
-                       margins=loop_report(G, Kr), discrete=disc, ramp_time=ramp_time)
+                       margins=loop_report(G, Kr), discrete=disc, ramp_time=ramp_time, feedforward=feedforward)
     if evaluate_nonlinear:
-        out.metrics = evaluate(disc, ramp_time, tables)
+        out.metrics = evaluate(disc, ramp_time, tables, feedforward=feedforward)
     return out
 
 
@@ -143,7 +150,8 @@ def design_pid(dyn: FingerDynamics | None = None, response_time: float = 0.2, Ts
 
 
 def monte_carlo(controller: DiscreteController, n: int = 200, seed: int = 0, reference: float = 0.017,
-                ramp_time: float = 0.0, t_end: float = 1.0, friction_range=(0.5, 1.5), mass_spread: float = 0.2,
+                ramp_time: float = 0.0, feedforward: bool = False, t_end: float = 1.0,
+                friction_range=(0.5, 1.5), mass_spread: float = 0.2,
                 motor_spread: float = 0.2, tables: FingerTables | None = None) -> dict[str, np.ndarray]:
     """Overshoot [%], 2 % settling time [s] and peak voltage [V] over random draws.
 
@@ -156,10 +164,16 @@ def monte_carlo(controller: DiscreteController, n: int = 200, seed: int = 0, ref
     draws = Draws(friction=rng.uniform(*friction_range, n),
                   mass=rng.uniform(1 - mass_spread, 1 + mass_spread, (n, 7)),
                   motor=rng.uniform(1 - motor_spread, 1 + motor_spread, n))
-    res = simulate(controller, SimConfig(reference=reference, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time),
-                   draws, tables)
+    res = simulate(controller, SimConfig(reference=reference, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
+                                         feedforward=feedforward), draws, tables)
     ms = [step_metrics(res.t, res.y[i], reference, res.u[i]) for i in range(n)]
     return {"overshoot": np.array([m.overshoot for m in ms]),
             "settling_time": np.array([m.settling_time for m in ms]),
             "peak_voltage": np.array([m.peak_voltage for m in ms]),
             "friction": draws.friction, "motor": draws.motor}
+
+
+def tuned_design(**kwargs) -> FingerDesign:
+    """:func:`design` with limbsim's weights, input-disturbance channel, prefilter and feedforward."""
+    return design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, ramp_time=TUNED_RAMP,
+                  feedforward=TUNED_FEEDFORWARD, name="H∞, limbsim weights + prefilter + feedforward", **kwargs)
