@@ -324,8 +324,10 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
     ET.SubElement(default, "geom", solref=f"{settings.contact_timeconst!r} 1")
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="960")
-    # Contact-force arrows at 5 mm per newton: a grip of a few newtons stays on screen.
-    ET.SubElement(visual, "map", force="0.005")
+    # Contact-force arrows at 2 cm per newton (MuJoCo divides by the mean body mass, which
+    # only visualisation uses: pinned to 1 kg), so a grip of a few newtons stays on screen.
+    ET.SubElement(visual, "map", force="0.02")
+    ET.SubElement(root, "statistic", meanmass="1")
     ET.SubElement(visual, "scale", forcewidth="0.02", contactwidth="0.05", contactheight="0.01")
     asset = ET.SubElement(root, "asset")
     ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", width="256", height="256",
