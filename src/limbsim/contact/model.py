@@ -8,10 +8,14 @@ a Kelvin–Voigt spring–damper that never pulls: when the damper would pull th
 surfaces together (fast separation) the force is zero. Tangential force,
 regularised Coulomb friction (stick–slip)::
 
-    f_t = −μ f_n · v_t / max(|v_t|, v_s)
+    f_t = −min(c_t, μ f_n / |v_t|) · v_t
 
-below the slip speed v_s it is a steep viscous "stick" law (|f_t| < μ f_n),
-above it Coulomb sliding (|f_t| = μ f_n). Both laws are memoryless and
+below the slip speed ``μ f_n / c_t`` a viscous "stick" law (|f_t| < μ f_n), above it
+Coulomb sliding (|f_t| = μ f_n). The stick slope c_t is bounded on purpose: the
+usual regularisation ``μ f_n / v_s`` with a small v_s gives, on hand9's gram-scale
+distal phalanges, a damping rate c/m of 10⁶/s that explicit integrators (RK4 at
+0.1–0.25 ms) cannot follow — the tips chatter. Static friction that truly
+sticks needs an implicit contact solver (the MuJoCo backend). Both laws are memoryless and
 dissipative: with the contact potential ``½ k δ²`` the power of the contact
 forces on the robot is ``−c δ̇² − |f_t|·|v_t| ≤ 0`` while the spring–damper
 pushes, and ``k δ δ̇ < 0`` while it is cut off (δ > 0, δ̇ < 0), so the total
@@ -27,7 +31,7 @@ reach of the simulator's 0.25 ms RK4 step.
 ``damping = 5 N·s/m``: about critical damping for a 5 g fingertip effective mass
 on that spring (2√(k m) ≈ 10 N·s/m), so impacts do not ring.
 ``friction = 0.8``: silicone or skin on dry objects (0.5–1.2).
-``slip_velocity = 1 mm/s``: the width of the regularised stick zone.
+``stick_damping = 5 N·s/m``: c_t, the stick slope, like the normal damping.
 """
 
 from __future__ import annotations
@@ -98,8 +102,8 @@ class ContactModel:
         c [N·s/m] ≥ 0.
     friction : float
         Coulomb coefficient μ ≥ 0.
-    slip_velocity : float
-        Regularisation speed v_s [m/s] > 0.
+    stick_damping : float
+        Stick slope c_t [N·s/m] > 0 of the regularised friction.
 
     Examples
     --------
@@ -114,7 +118,7 @@ class ContactModel:
 
     def __init__(self, robot, points: Sequence[ContactPoint], surfaces: Sequence[Surface], *,
                  stiffness: float = 5000.0, damping: float = 5.0, friction: float = 0.8,
-                 slip_velocity: float = 1e-3):
+                 stick_damping: float = 5.0):
         self.robot = robot
         self.points = list(points)
         self.surfaces = list(surfaces)
@@ -130,43 +134,49 @@ class ContactModel:
             raise ValueError(f"damping must be >= 0, got {damping}")
         if not (np.isfinite(friction) and friction >= 0):
             raise ValueError(f"friction must be >= 0, got {friction}")
-        if not (np.isfinite(slip_velocity) and slip_velocity > 0):
-            raise ValueError(f"slip_velocity must be > 0, got {slip_velocity}")
+        if not (np.isfinite(stick_damping) and stick_damping > 0):
+            raise ValueError(f"stick_damping must be > 0, got {stick_damping}")
         self.stiffness, self.damping = float(stiffness), float(damping)
-        self.friction, self.slip_velocity = float(friction), float(slip_velocity)
+        self.friction, self.stick_damping = float(friction), float(stick_damping)
         self._fids = [robot.frame_id(p.frame) for p in self.points]
         self._local = [np.asarray(p.point, float) for p in self.points]
         self._index = {name: k for k, name in enumerate(names)}
 
-    def _kinematics(self, q, qd):
+    def _positions(self, q) -> np.ndarray:
         model, data = self.robot.model, self.robot.data
-        pin.forwardKinematics(model, data, q, qd)
-        pin.updateFramePlacements(model, data)
-        for fid, local in zip(self._fids, self._local):
-            placement = data.oMf[fid]
-            offset = placement.rotation @ local
-            twist = pin.getFrameVelocity(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            w = twist.angular
-            # ω × r written out: np.cross costs more than the whole kinematics pass here.
-            spin = np.array([w[1] * offset[2] - w[2] * offset[1], w[2] * offset[0] - w[0] * offset[2],
-                             w[0] * offset[1] - w[1] * offset[0]])
-            yield placement.translation + offset, twist.linear + spin
+        pin.framesForwardKinematics(model, data, q)
+        return np.array([data.oMf[fid].act(local) for fid, local in zip(self._fids, self._local)])
+
+    def _velocity(self, k: int, position: np.ndarray) -> np.ndarray:
+        """World velocity of point k (after forwardKinematics with q̇)."""
+        twist = pin.getFrameVelocity(self.robot.model, self.robot.data, self._fids[k],
+                                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        w, r = twist.angular, position - self.robot.data.oMf[self._fids[k]].translation
+        # ω × r written out: np.cross costs more than the kinematics here.
+        return twist.linear + np.array([w[1] * r[2] - w[2] * r[1], w[2] * r[0] - w[0] * r[2], w[0] * r[1] - w[1] * r[0]])
 
     def states(self, q, qd) -> list[ContactState]:
         """Every (point, surface) pair in contact at state (q, q̇), with its forces."""
         q, qd = self.robot._vector(q, "q"), self.robot._vector(qd, "qd")
+        positions = self._positions(q)
+        hits = []
+        for s_index, surface in enumerate(self.surfaces):
+            gaps, normals = surface.gaps_and_normals(positions)
+            hits += [(k, s_index, float(gaps[k]), normals[k]) for k in np.flatnonzero(gaps < 0)]
+        if not hits:
+            return []
+        pin.forwardKinematics(self.robot.model, self.robot.data, q, qd)
+        k_n, c, mu, ct = self.stiffness, self.damping, self.friction, self.stick_damping
         out = []
-        k, c, mu, vs = self.stiffness, self.damping, self.friction, self.slip_velocity
-        for point, (p, v) in zip(self.points, self._kinematics(q, qd)):
-            for s_index, surface in enumerate(self.surfaces):
-                gap, n = surface.gap_and_normal(p)
-                if gap >= 0:
-                    continue
-                vn = float(v @ n)
-                fn = max(0.0, -k * gap - c * vn)
-                vt = v - vn * n
-                ft = -mu * fn * vt / max(float(np.linalg.norm(vt)), vs)
-                out.append(ContactState(point, s_index, p.copy(), v.copy(), n, -gap, fn, ft))
+        for k, s_index, gap, n in hits:
+            p = positions[k]
+            v = self._velocity(k, p)
+            vn = float(v @ n)
+            fn = max(0.0, -k_n * gap - c * vn)
+            vt = v - vn * n
+            speed = float(np.sqrt(vt @ vt))
+            ft = -min(ct, mu * fn / speed) * vt if speed > 0 else np.zeros(3)
+            out.append(ContactState(self.points[k], s_index, p.copy(), v, np.array(n), -gap, fn, ft))
         return out
 
     def point_forces(self, q, qd) -> list[PointForce]:

@@ -2,7 +2,8 @@
 
 Every surface answers ``gap_and_normal(p)``: the signed distance from the world
 point ``p`` to the surface (positive outside, negative inside: the penetration
-is ``−gap``) and the unit outward normal at the closest surface point.
+is ``−gap``) and the unit outward normal at the closest surface point;
+``gaps_and_normals(P)`` does the same for an (m, 3) array of points at once.
 """
 
 from __future__ import annotations
@@ -36,8 +37,20 @@ class Surface(ABC):
     """A fixed rigid surface."""
 
     @abstractmethod
-    def gap_and_normal(self, p: np.ndarray) -> tuple[float, np.ndarray]:
-        """Signed distance [m] (negative when `p` is inside) and unit outward normal (3,)."""
+    def gaps_and_normals(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distances (m,) [m] (negative inside) and unit outward normals (m, 3) of points P (m, 3)."""
+
+    def gap_and_normal(self, p) -> tuple[float, np.ndarray]:
+        """Signed distance [m] (negative when `p` is inside) and unit outward normal (3,) of one point."""
+        gaps, normals = self.gaps_and_normals(as_array(p, (3,), "p")[None])
+        return float(gaps[0]), normals[0]
+
+
+def _normalised(V: np.ndarray, fallback: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Row norms of V and its rows made unit (rows of zero length get `fallback`)."""
+    norms = np.sqrt(np.einsum("ij,ij->i", V, V))
+    safe = np.where(norms > 0, norms, 1.0)
+    return norms, np.where((norms > 0)[:, None], V / safe[:, None], fallback)
 
 
 @dataclass(frozen=True)
@@ -58,8 +71,8 @@ class Plane(Surface):
         object.__setattr__(self, "point", as_array(self.point, (3,), "point"))
         object.__setattr__(self, "normal", _unit(self.normal, "normal"))
 
-    def gap_and_normal(self, p):
-        return float(self.normal @ (p - self.point)), self.normal
+    def gaps_and_normals(self, P):
+        return (P - self.point) @ self.normal, np.broadcast_to(self.normal, P.shape)
 
 
 @dataclass(frozen=True)
@@ -80,11 +93,9 @@ class Sphere(Surface):
         object.__setattr__(self, "center", as_array(self.center, (3,), "center"))
         object.__setattr__(self, "radius", _positive(self.radius, "radius"))
 
-    def gap_and_normal(self, p):
-        r = p - self.center
-        dist = float(np.linalg.norm(r))
-        n = r / dist if dist > 0 else np.array([0.0, 0.0, 1.0])
-        return dist - self.radius, n
+    def gaps_and_normals(self, P):
+        dist, normals = _normalised(P - self.center, np.array([0.0, 0.0, 1.0]))
+        return dist - self.radius, normals
 
 
 @dataclass(frozen=True)
@@ -107,15 +118,15 @@ class Cylinder(Surface):
         object.__setattr__(self, "center", as_array(self.center, (3,), "center"))
         object.__setattr__(self, "axis", _unit(self.axis, "axis"))
         object.__setattr__(self, "radius", _positive(self.radius, "radius"))
+        helper = np.array([0.0, 0.0, 1.0]) if abs(self.axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+        fallback = np.cross(self.axis, helper)   # the normal of points on the axis, any radial unit vector
+        object.__setattr__(self, "_fallback", fallback / np.linalg.norm(fallback))
 
-    def gap_and_normal(self, p):
-        r = p - self.center
-        radial = r - (r @ self.axis) * self.axis
-        dist = float(np.linalg.norm(radial))
-        if dist == 0:
-            helper = np.array([0.0, 0.0, 1.0]) if abs(self.axis[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-            radial, dist = np.cross(self.axis, helper), 1.0
-        return dist - self.radius, radial / dist
+    def gaps_and_normals(self, P):
+        R = P - self.center
+        radial = R - np.outer(R @ self.axis, self.axis)
+        dist, normals = _normalised(radial, self._fallback)
+        return dist - self.radius, normals
 
 
 @dataclass(frozen=True)
@@ -143,14 +154,14 @@ class Box(Surface):
             raise ValueError(f"half_extents must be positive, got {half}")
         object.__setattr__(self, "half_extents", half)
 
-    def gap_and_normal(self, p):
-        local = p - self.center
+    def gaps_and_normals(self, P):
+        local = P - self.center
         excess = np.abs(local) - self.half_extents
-        if np.all(excess <= 0):
-            axis = int(np.argmax(excess))
-            n = np.zeros(3)
-            n[axis] = 1.0 if local[axis] >= 0 else -1.0
-            return float(excess[axis]), n
-        outside = np.sign(local) * np.maximum(excess, 0.0)
-        dist = float(np.linalg.norm(outside))
-        return dist, outside / dist
+        inside = np.all(excess <= 0, axis=1)
+        axis = np.argmax(excess, axis=1)
+        rows = np.arange(len(P))
+        face = np.zeros_like(P)
+        face[rows, axis] = np.where(local[rows, axis] >= 0, 1.0, -1.0)
+        dist, outward = _normalised(np.sign(local) * np.maximum(excess, 0.0), np.array([0.0, 0.0, 1.0]))
+        gaps = np.where(inside, excess[rows, axis], dist)
+        return gaps, np.where(inside[:, None], face, outward)

@@ -1,0 +1,380 @@
+"""The grasp supervisor: a state machine over position and force control (seed 000 §2.2, Fig. 2.12, §3.2.4).
+
+Phases (seed 000 §2.2's manipulation steps, Fig. 3.13)::
+
+    approach → grasping → gripping → holding → releasing → withdrawing → done
+
+``approach``
+    Computed-torque position control along a quintic from the start posture to
+    a pre-shape, a fraction of the way to the grip's posture.
+``grasping``
+    A quintic from the pre-shape toward the grip posture (the closing motion,
+    :mod:`limbsim.control.grips`). A finger that detects contact (normal force
+    above ``contact_threshold``) stops where it touched; the phase ends when
+    every gripping finger touches (seed 000: grasping ends "when all fingers
+    have approached the object", so that the object is not pushed away), or
+    fails after ``grasp_timeout``.
+``gripping``
+    Force control along each contact normal, through Jᵀ: the force set-point
+    rises along a quintic from the force measured at contact to the target;
+    position control (computed torque) keeps the tip still in the tangent plane
+    and the finger's posture: a hybrid scheme with the Cartesian selection
+    ``S = I − n nᵀ`` at each contact (Fig. 2.6). The normal law is eq 2.10 with
+    an integral term (eq 2.12): ``f = f_r + K_fp (f_r − f_n) + K_fi ∫(f_r − f_n) − K_v ṡ``.
+``holding``
+    Keeps the target; the slip response raises it (by ``slip_gain``, up to
+    ``force_max``) whenever a tangential force comes within ``slip_margin`` of
+    the friction cone, ``|f_t| > slip_margin · μ f_n``. Lifting a free object
+    belongs to the MuJoCo backend; here the objects are fixed.
+``releasing``
+    The force set-point falls along a quintic to zero.
+``withdrawing``
+    Position control back to the open posture along a quintic, then ``done``.
+
+Safety rules, checked by the tests: no force is ever commanded at a finger
+that is not in contact (the force term is zero before contact and whenever
+contact is lost, then the finger holds its position), and every position
+set-point is clipped to the joint ranges.
+
+The supervisor is a :class:`~limbsim.control.base.Controller`: it generates its
+own set-points and ignores the ``reference`` it is given, so any simulator that
+drives a controller and supplies a force sensor (``(t, q, q̇) -> ForceReading``)
+runs it: :func:`limbsim.sim.simulate` with a contact model, or a MuJoCo plant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+from ..robot import Robot
+from .base import Controller
+from .computed_torque import ComputedTorque
+from .force import Sensor
+from .grips import grip_setpoint
+from .trajectory import Reference, Trajectory, quintic_coefficients, rest_to_rest
+
+__all__ = ["PHASES", "GRIP_FORCE_PRESETS", "GRIP_FINGERS", "GraspPlan", "GraspSupervisor"]
+
+PHASES = ("approach", "grasping", "gripping", "holding", "releasing", "withdrawing", "done")
+
+#: Grip-force targets per finger [N]. Smaby et al. 2004 (J. Rehabil. Res. Dev. 41(2)) measured
+#: 1.4 N to 10.5 N for everyday key-pinch tasks; "light" and "firm" are those ends, "medium"
+#: a value between them chosen here.
+GRIP_FORCE_PRESETS = {"light": 1.4, "medium": 5.0, "firm": 10.5}
+
+#: The fingers whose tips grip in each grip primitive of :mod:`limbsim.control.grips`.
+GRIP_FINGERS = {"tripod": ("middle", "index", "thumb"), "tip_pinch": ("index", "thumb")}
+
+
+@dataclass(frozen=True)
+class GraspPlan:
+    """Set-points, thresholds and timers of one supervised grasp.
+
+    Attributes
+    ----------
+    grip : str
+        ``"tripod"`` (three-finger tip grasp) or ``"tip_pinch"``.
+    force : float
+        Normal grip-force target per finger [N] (:data:`GRIP_FORCE_PRESETS`).
+    approach_time, close_time, rise_time, hold_time, release_time, withdraw_time : float
+        Phase durations [s]; ``close_time`` is the time of the closing motion.
+    preshape : float
+        Fraction of the way to the grip posture reached by the approach.
+    grasp_timeout : float
+        Grasping fails (and the hand withdraws) after this long without contact on every finger [s].
+    contact_threshold : float
+        Normal force that counts as contact [N].
+    kfp, kfi, kv : float
+        Normal force law gains: proportional [-], integral [1/s], active damping [N·s/m].
+    friction : float
+        The supervisor's estimate of μ for the slip response.
+    slip_margin, slip_gain, force_max, slip_cooldown : float
+        Slip response: raise the target by ``slip_gain`` when ``|f_t| > slip_margin μ f_n``, up to
+        ``force_max`` [N], at most once per ``slip_cooldown`` [s].
+    """
+
+    grip: str = "tripod"
+    force: float = GRIP_FORCE_PRESETS["light"]
+    approach_time: float = 0.4
+    close_time: float = 0.5
+    rise_time: float = 0.4
+    hold_time: float = 0.5
+    release_time: float = 0.3
+    withdraw_time: float = 0.4
+    preshape: float = 0.5
+    grasp_timeout: float = 1.0
+    contact_threshold: float = 0.05
+    kfp: float = 0.5
+    kfi: float = 30.0
+    kv: float = 0.2
+    friction: float = 0.8
+    slip_margin: float = 0.9
+    slip_gain: float = 1.2
+    force_max: float = GRIP_FORCE_PRESETS["firm"]
+    slip_cooldown: float = 0.1
+
+    def __post_init__(self):
+        if self.grip not in GRIP_FINGERS:
+            raise ValueError(f"grip must be one of {sorted(GRIP_FINGERS)}, got {self.grip!r}")
+        for name in ("force", "approach_time", "close_time", "rise_time", "hold_time", "release_time",
+                     "withdraw_time", "grasp_timeout", "contact_threshold", "force_max"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be positive, got {value}")
+        if not (0.0 <= self.preshape < 1.0):
+            raise ValueError(f"preshape must be in [0, 1), got {self.preshape}")
+        if self.force > self.force_max:
+            raise ValueError(f"force ({self.force} N) must not exceed force_max ({self.force_max} N)")
+
+    @property
+    def fingers(self) -> tuple[str, ...]:
+        return GRIP_FINGERS[self.grip]
+
+    def with_force(self, preset_or_newtons) -> "GraspPlan":
+        """This plan with another force target: a preset name or newtons."""
+        if isinstance(preset_or_newtons, str):
+            if preset_or_newtons not in GRIP_FORCE_PRESETS:
+                raise ValueError(f"unknown force preset {preset_or_newtons!r}; presets are {sorted(GRIP_FORCE_PRESETS)}")
+            preset_or_newtons = GRIP_FORCE_PRESETS[preset_or_newtons]
+        return replace(self, force=float(preset_or_newtons))
+
+
+@dataclass
+class _Log:
+    t: list = field(default_factory=list)
+    phase: list = field(default_factory=list)
+    q_ref: list = field(default_factory=list)
+    force_ref: list = field(default_factory=list)
+    normal_force: list = field(default_factory=list)
+    tangential_force: list = field(default_factory=list)
+    force_command: list = field(default_factory=list)
+    in_contact: list = field(default_factory=list)
+
+
+def _ramp(t0: float, duration: float, start, end) -> Trajectory:
+    start, end = np.atleast_1d(np.asarray(start, float)), np.atleast_1d(np.asarray(end, float))
+    return Trajectory(np.array([t0, t0 + duration]), quintic_coefficients(duration, start, end)[None])
+
+
+class GraspSupervisor(Controller):
+    """Supervised grasp of hand9 (module docstring): position and force set-points, contact-driven phases.
+
+    Parameters
+    ----------
+    model : Robot
+        hand9 (the controller's copy).
+    sensor : callable (t, q, q̇) -> ForceReading
+        Forces at the tips of :attr:`GraspPlan.fingers`, in that order.
+    plan : GraspPlan
+    position : ComputedTorque, optional
+        The position loop; default computed torque with seed 000 Table 2.2 gains.
+    q_start : (n,) array_like, optional
+        Posture at t = 0; default the open hand (zero).
+
+    Attributes
+    ----------
+    phase : str
+    outcome : str
+        ``"running"``, ``"completed"`` or ``"grasp failed"`` (timeout in grasping).
+
+    Examples
+    --------
+    >>> import numpy as np, limbsim
+    >>> from limbsim.contact import ForceReading
+    >>> hand = limbsim.load("hand9")
+    >>> nothing = lambda t, q, qd: ForceReading(np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3, bool))
+    >>> sup = GraspSupervisor(hand, nothing, GraspPlan())
+    >>> q = hand.q_zero
+    >>> _ = sup.torque(0.0, q, q, None)
+    >>> sup.phase, sup.history()["force_command"].any()
+    ('approach', False)
+    """
+
+    stateful = True
+
+    def __init__(self, model: Robot, sensor: Sensor, plan: GraspPlan, position: ComputedTorque | None = None,
+                 q_start=None):
+        super().__init__(model.n, None)
+        self.model, self.sensor, self.plan = model, sensor, plan
+        if position is None:
+            from .presets import position_setup
+            position = position_setup(model).controller("ctc", model)
+        self.position = position
+        self.q_start = np.clip(model.q_zero if q_start is None else np.asarray(q_start, float), model.q_min, model.q_max)
+        self.q_open = np.clip(model.q_zero, model.q_min, model.q_max)
+        self.q_grip = np.clip(grip_setpoint(plan.grip, model.joint_names), model.q_min, model.q_max)
+        self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)
+        self.tips = [f"{finger}_tip" for finger in plan.fingers]
+        probe = model.q_zero + 0.3
+        self.finger_joints = [np.flatnonzero(np.linalg.norm(model.point_jacobian(probe, tip, (0, 0, 0)), axis=0) > 1e-12)
+                              for tip in self.tips]
+        self.reset()
+
+    # -- state ---------------------------------------------------------------------------------
+    def reset(self) -> None:
+        self.position.reset()
+        k = len(self.tips)
+        self.phase = "approach"
+        self.outcome = "running"
+        self._phase_start = 0.0
+        self._motion = rest_to_rest(self.q_start, self.q_preshape, self.plan.approach_time)
+        self._hold = None                      # (n,) position set-point of fingers that stopped
+        self._touched = np.zeros(k, bool)      # contact seen during grasping
+        self._normal = np.zeros((k, 3))        # contact normal of each finger (frozen at gripping)
+        self._force_profile = None
+        self._target = np.full(k, self.plan.force)
+        self._integral = np.zeros(k)
+        self._slip_quiet_until = 0.0
+        self._t_last = None
+        self.log = _Log()
+
+    def _enter(self, phase: str, t: float) -> None:
+        self.phase, self._phase_start = phase, t
+
+    # -- the controller ------------------------------------------------------------------------
+    def torque(self, t: float, q: np.ndarray, qd: np.ndarray, reference: Reference | None) -> np.ndarray:
+        """Joint torques of the current phase; advances the state machine (call once per tick)."""
+        dt = 0.0 if self._t_last is None else t - self._t_last
+        self._t_last = t
+        reading = self.sensor(t, q, qd)
+        f_n = reading.normal_force
+        touching = reading.in_contact & (f_n > self.plan.contact_threshold)
+        self._advance(t, q, touching, reading)
+
+        ref = self._position_reference(t, q)
+        f_ref = self._force_reference(t)
+        forcing = np.zeros(len(self.tips), bool)
+        if self.phase in ("gripping", "holding", "releasing"):
+            forcing = reading.in_contact & (f_n > 0)  # never push where there is no contact
+            self._normal[forcing] = reading.normal[forcing]
+        commands = np.zeros((len(self.tips), 3))
+        q_ref, qd_ref = ref.q.copy(), ref.qd.copy()
+        pushes = []
+        if forcing.any():
+            # Hybrid control with the Cartesian selection S = I − n nᵀ at each contact (Fig. 2.6): the
+            # computed-torque loop keeps the posture and the tangential position, and its set-point
+            # follows the tip along the normal in the dynamically consistent direction A⁻¹ Jₙᵀ mₙ
+            # (mₙ = 1 / Jₙ A⁻¹ Jₙᵀ, the tip's effective mass along n), so that its outer loop never
+            # accelerates a tip along its normal; the normal force law acts there instead.
+            A = self.model.mass_matrix(q)
+            for i in np.flatnonzero(forcing):
+                n = -self._normal[i]   # the finger pushes against the surface normal
+                Jn = n @ self.model.point_jacobian(q, self.tips[i], (0, 0, 0))   # (n_joints,)
+                direction = np.linalg.solve(A, Jn)
+                direction /= float(Jn @ direction)
+                q_ref += direction * float(Jn @ (q - q_ref))
+                qd_ref += direction * float(Jn @ (qd - qd_ref))
+                error = f_ref[i] - f_n[i]
+                self._integral[i] += self.plan.kfi * error * dt
+                magnitude = f_ref[i] + self.plan.kfp * error + self._integral[i] - self.plan.kv * float(Jn @ qd)
+                magnitude = max(magnitude, 0.0)   # a finger can only push
+                commands[i] = magnitude * n
+                pushes.append(Jn * magnitude)
+        q_ref = np.clip(q_ref, self.model.q_min, self.model.q_max)
+        tau = self.position.torque(t, q, qd, Reference(q_ref, qd_ref, ref.qdd))
+        for push in pushes:
+            tau += push
+        self._record(t, q_ref, np.where(forcing, f_ref, 0.0), f_n, reading, commands, touching)
+        return tau
+
+    # -- phases --------------------------------------------------------------------------------
+    def _advance(self, t: float, q: np.ndarray, touching: np.ndarray, reading) -> None:
+        plan, elapsed = self.plan, t - self._phase_start
+        if self.phase == "approach" and elapsed >= plan.approach_time:
+            self._enter("grasping", t)
+            self._motion = rest_to_rest(self.q_preshape, self.q_grip, plan.close_time, start=t)
+            self._hold = None
+        if self.phase == "grasping":
+            newly = touching & ~self._touched
+            if newly.any():
+                hold = self._position_reference(t, q).q.copy() if self._hold is None else self._hold
+                for i in np.flatnonzero(newly):
+                    hold[self.finger_joints[i]] = q[self.finger_joints[i]]
+                self._hold = hold
+                self._touched |= newly
+            if self._touched.all():
+                self._enter("gripping", t)
+                self._normal = reading.normal.copy()
+                start_force = np.minimum(reading.normal_force, self._target)
+                self._force_profile = _ramp(t, plan.rise_time, start_force, self._target)
+                self._integral[:] = 0.0
+            elif elapsed >= plan.grasp_timeout:
+                self.outcome = "grasp failed"
+                self._start_withdrawal(t, q)
+        elif self.phase == "gripping" and elapsed >= plan.rise_time:
+            self._enter("holding", t)
+        elif self.phase == "holding":
+            slipping = np.linalg.norm(reading.tangential_force, axis=1) > plan.slip_margin * plan.friction * reading.normal_force
+            slipping &= touching
+            if slipping.any() and t >= self._slip_quiet_until:
+                self._slip_quiet_until = t + plan.slip_cooldown
+                raised = np.minimum(self._target * plan.slip_gain, plan.force_max)
+                self._target = np.where(slipping, raised, self._target)
+                self._force_profile = _ramp(t, plan.slip_cooldown, self._force_reference(t), self._target)
+            if elapsed >= plan.hold_time:
+                self._enter("releasing", t)
+                self._force_profile = _ramp(t, plan.release_time, self._force_reference(t), np.zeros(len(self.tips)))
+        elif self.phase == "releasing" and elapsed >= plan.release_time:
+            self._start_withdrawal(t, q)
+        elif self.phase == "withdrawing" and elapsed >= plan.withdraw_time:
+            self._enter("done", t)
+            if self.outcome == "running":
+                self.outcome = "completed"
+
+    def _start_withdrawal(self, t: float, q: np.ndarray) -> None:
+        self._enter("withdrawing", t)
+        start = np.clip(q, self.model.q_min, self.model.q_max)
+        self._motion = rest_to_rest(start, self.q_open, self.plan.withdraw_time, start=t)
+        self._hold = None
+        self._force_profile = None
+
+    def _position_reference(self, t: float, q: np.ndarray) -> Reference:
+        ref = self._motion.evaluate(t)
+        if self._hold is not None:
+            # Fingers that touched stay where they touched; the others keep closing.
+            held = np.zeros(self.n, bool)
+            for i in np.flatnonzero(self._touched):
+                held[self.finger_joints[i]] = True
+            ref = Reference(np.where(held, self._hold, ref.q), np.where(held, 0.0, ref.qd), np.where(held, 0.0, ref.qdd))
+        return Reference(np.clip(ref.q, self.model.q_min, self.model.q_max), ref.qd, ref.qdd)
+
+    def _force_reference(self, t: float) -> np.ndarray:
+        if self._force_profile is None:
+            return np.zeros(len(self.tips))
+        return self._force_profile.evaluate(t).q
+
+    # -- log -----------------------------------------------------------------------------------
+    def _record(self, t, q_ref, f_ref, f_n, reading, commands, touching) -> None:
+        log = self.log
+        log.t.append(t)
+        log.phase.append(self.phase)
+        log.q_ref.append(q_ref)
+        log.force_ref.append(np.asarray(f_ref, float))
+        log.normal_force.append(f_n.copy())
+        log.tangential_force.append(np.linalg.norm(reading.tangential_force, axis=1))
+        log.force_command.append(commands)
+        log.in_contact.append(touching.copy())
+
+    def history(self) -> dict[str, np.ndarray]:
+        """The supervisor's log, one row per call: t (m,), phase (m,) str, q_ref (m, n),
+        force_ref / normal_force / tangential_force (m, k) [N], force_command (m, k, 3) [N],
+        in_contact (m, k) bool."""
+        log = self.log
+        k = len(self.tips)
+        out = {"t": np.array(log.t), "phase": np.array(log.phase, dtype=str)}
+        out["q_ref"] = np.array(log.q_ref).reshape(-1, self.n)
+        for name in ("force_ref", "normal_force", "tangential_force"):
+            out[name] = np.array(getattr(log, name)).reshape(-1, k)
+        out["force_command"] = np.array(log.force_command).reshape(-1, k, 3)
+        out["in_contact"] = np.array(log.in_contact, bool).reshape(-1, k)
+        return out
+
+    def phase_times(self) -> dict[str, float]:
+        """Time each phase was entered [s]."""
+        times = {}
+        for t, phase in zip(self.log.t, self.log.phase):
+            times.setdefault(phase, t)
+        return times
