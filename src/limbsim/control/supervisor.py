@@ -189,7 +189,7 @@ class GraspSupervisor(Controller):
     >>> sup = GraspSupervisor(hand, nothing, GraspPlan())
     >>> q = hand.q_zero
     >>> _ = sup.torque(0.0, q, q, None)
-    >>> sup.phase, sup.history()["force_command"].any()
+    >>> sup.phase, bool(sup.history()["force_command"].any())
     ('approach', False)
     """
 
