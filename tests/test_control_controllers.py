@@ -84,3 +84,19 @@ def test_gains_are_validated(hand9):
         ComputedTorque(hand9, kp=1.0, kv=1.0, law="eq3.7")
     with pytest.raises(ValueError, match="tau_max"):
         PID(1.0, 1.0, 1.0, n=2, tau_max=[1.0, 0.0])
+
+
+def test_pd_gravity_regulates_to_zero_error_where_plain_pd_cannot(hand9):
+    from limbsim.control import hold
+    from limbsim.sim import simulate
+
+    goal = np.radians([40, 30, 20] * 3)
+    inertia = 1 / np.diag(np.linalg.inv(hand9.mass_matrix(goal)))  # each joint's effective inertia
+    kp, kv = 30.0**2 * inertia, 2 * 30.0 * inertia  # ωn = 30 rad/s, ζ = 1 on a lone joint
+    # the coupled hand has slow modes (≈ 5 s⁻¹ of damping) at these gains: let it settle for 6 s
+    with_g = simulate(hand9, PDGravity(hand9, kp, kv), hold(goal, 6.0), 6.0, q0=hand9.q_zero, qd0=np.zeros(9))
+    plain = simulate(hand9, PID(kp, kv, 0.0, n=9), hold(goal, 6.0), 6.0, q0=hand9.q_zero, qd0=np.zeros(9))
+    assert np.abs(with_g.error[-1]).max() < 1e-5
+    # plain PD settles where Kp e = g(q): its offset is the gravity torque over Kp
+    np.testing.assert_allclose(plain.error[-1] * kp, hand9.gravity(plain.q[-1]), rtol=1e-3, atol=1e-9)
+    assert np.abs(plain.error[-1]).max() > 1e-3
