@@ -30,7 +30,7 @@ import numpy as np
 from ..io import atomic_path
 
 __all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "save_png", "frame_times",
-           "Motion", "motion_from_file"]
+           "Motion", "motion_from_file", "framing"]
 
 #: Camera presets: azimuth and elevation [deg] around the scene's look-at point.
 CAMERAS = {
@@ -328,4 +328,21 @@ def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
     index = MujocoPlant(plant_robot, model).qpos_index
     qpos = np.zeros((len(times), model.nq))
     qpos[:, index] = q
-    return Motion(model, np.asarray(times, float), qpos, {})
+    return Motion(model, np.asarray(times, float), qpos, framing(model, qpos))
+
+
+def framing(model: mujoco.MjModel, qpos: np.ndarray, samples: int = 25) -> dict:
+    """A camera ``lookat`` and ``distance`` that keep a whole motion in view.
+
+    The bodies' positions at up to `samples` rows of `qpos` span a box; the camera
+    aims at its centre from 1.6 times its diagonal (at least 0.3 m).
+    """
+    data = mujoco.MjData(model)
+    points = []
+    for row in np.linspace(0, len(qpos) - 1, min(samples, len(qpos))).astype(int):
+        data.qpos[:] = qpos[row]
+        mujoco.mj_kinematics(model, data)
+        points.append(data.xpos[1:].copy())
+    points = np.concatenate(points)
+    low, high = points.min(axis=0), points.max(axis=0)
+    return dict(lookat=0.5 * (low + high), distance=max(0.3, 1.6 * float(np.linalg.norm(high - low))))
