@@ -139,7 +139,7 @@ def simulate_command(
             res = simulate(d.discrete, cfg, Draws.friction_cases([friction]))
     except ValueError as exc:
         fail(f"--reference: {exc}" if "reference" in str(exc) else str(exc))
-    m = step_metrics(res.t, res.y[0], reference, res.u[0])
+    m = step_metrics(res.t, res.y[0], reference, res.u_cmd[0])
     summary = {"controller": d.name, "friction_scale": friction, "reference_m": reference,
                "disturbance": disturbance, "noise": noise, "overshoot_percent": m.overshoot,
                "settling_time_s": m.settling_time, "peak_voltage_V": m.peak_voltage,
@@ -154,7 +154,7 @@ def simulate_command(
         a1.plot(res.t, cfg.reference_at(res.t) * 100, "k--", lw=0.8, label="reference")
         a1.set_ylabel("position [cm]")
         a1.legend()
-        a2.plot(res.t, res.u[0])
+        a2.plot(res.t, res.u_cmd[0])
         a2.axhline(5, color="r", lw=0.6)
         a2.axhline(-5, color="r", lw=0.6)
         a2.set_ylabel("motor voltage [V]")

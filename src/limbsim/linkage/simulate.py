@@ -172,13 +172,15 @@ class SimResult:
     """Samples of a batch of runs, arrays of shape (N, K) at times t (K,).
 
     x : slider position [m]; y : controlled output x + d_o [m]; u : voltage at the motor
-    terminals after compensation and saturation [V]; u_ctrl : controller output [V].
+    terminals after compensation and saturation [V]; u_cmd : voltage demanded before the
+    saturation (controller + feedforward + offset) [V]; u_ctrl : controller plus feedforward [V].
     """
 
     t: np.ndarray
     x: np.ndarray
     y: np.ndarray
     u: np.ndarray
+    u_cmd: np.ndarray
     u_ctrl: np.ndarray
     config: SimConfig = field(repr=False, default=None)
 
@@ -252,7 +254,7 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         u_ff = force / kf_n
     x, v = np.zeros(N), np.zeros(N)
     xc = np.zeros((N, controller.order))
-    out = {k: np.zeros((N, K)) for k in ("x", "y", "u", "u_ctrl")}
+    out = {k: np.zeros((N, K)) for k in ("x", "y", "u", "u_cmd", "u_ctrl")}
     h = config.Ts / config.substeps
     for k in range(K):
         d_o = config.disturbance * np.sin(config.disturbance_frequency * t[k])
@@ -264,7 +266,8 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         u_cmd = u_c + (width * np.tanh(u_c / config.offset_band) if config.offset_compensation else 0.0)
         u_term = np.clip(u_cmd, -config.saturation, config.saturation)
         u_eff = np.sign(u_term) * np.maximum(np.abs(u_term) - width, 0.0)
-        out["x"][:, k], out["y"][:, k], out["u"][:, k], out["u_ctrl"][:, k] = x, y, u_term, u_c
+        out["x"][:, k], out["y"][:, k], out["u"][:, k], out["u_cmd"][:, k], out["u_ctrl"][:, k] = \
+            x, y, u_term, u_cmd, u_c
         for _ in range(config.substeps):
             k1x, k1v = v, accel(x, v, u_eff)
             k2x, k2v = v + 0.5 * h * k1v, accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v, u_eff)

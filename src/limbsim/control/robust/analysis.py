@@ -28,7 +28,8 @@ class StepMetrics:
     rise_time : float
         From 10 % to 90 % of the reference [s]; inf if 90 % is never reached.
     peak_voltage : float
-        max |u| [V] (nan when u is not given).
+        max |u| [V] (nan when u is not given); pass the demanded voltage (before any
+        saturation) so that "|u| ≤ 5 V" is a real test.
     final_error : float
         |reference − y| at the last sample [m].
     """

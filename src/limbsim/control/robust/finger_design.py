@@ -29,15 +29,16 @@ REFERENCES = (0.017, 0.0215)
 FRICTION_CASES = (0.5, 1.0, 1.5)
 
 #: limbsim's weight set for the finger built from the tables (see docs/cdmit.md):
-#: W_S = (s/1.5 + 40)/(s + 0.04) (crossover ~36 rad/s, |S| peak ≤ 1.5γ, near-integrator),
-#: W_U = 1e-4 (the plant needs ~4000 V/m at crossover), W_T = (s/300 + 0.05)/(s/6000 + 1)
-#: (noise roll-off above ~300 rad/s); with an input-disturbance channel of weight 30 V
-#: (Coulomb friction and the dead zone's residue act at the plant input), a 0.25 s
-#: quintic reference prefilter and the nominal model's feedforward voltage.
-TUNED_WEIGHTS = Weights(ws=((1 / 1.5, 40.0), (1.0, 40.0 * 1e-3)), wu=((1e-4,), (1.0,)),
+#: W_S = ((s/√1.5 + 40)/(s + 0.4))² — second order, so the loop (plant integrator included)
+#: must carry an integrator of its own: integral action against Coulomb friction and the
+#: dead zone's residue; crossover ~41 rad/s; W_U = 3e-4 (the plant needs thousands of V/m
+#: at crossover); W_T = (s/300 + 0.05)/(s/6000 + 1) rolls the loop off above ~300 rad/s.
+#: With an input-disturbance channel of weight 1 V, a 0.28 s quintic reference prefilter
+#: and the nominal model's feedforward voltage along it (2-DOF).
+TUNED_WEIGHTS = Weights(ws=((2 / 3, 80 / 1.5 ** 0.5, 1600.0), (1.0, 0.8, 0.16)), wu=((3e-4,), (1.0,)),
                         wt=((1 / 300, 0.05), (1 / 6000, 1.0)), name="limbsim tuned")
-TUNED_INPUT_DISTURBANCE = 30.0
-TUNED_RAMP = 0.25
+TUNED_INPUT_DISTURBANCE = 1.0
+TUNED_RAMP = 0.28
 TUNED_FEEDFORWARD = True
 
 
@@ -97,7 +98,7 @@ def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: Fin
                                              feedforward=feedforward),
                        Draws.friction_cases(frictions), tables)
         for i, f in enumerate(frictions):
-            out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u[i])
+            out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u_cmd[i])
     return out
 
 
@@ -166,7 +167,7 @@ def monte_carlo(controller: DiscreteController, n: int = 200, seed: int = 0, ref
                   motor=rng.uniform(1 - motor_spread, 1 + motor_spread, n))
     res = simulate(controller, SimConfig(reference=reference, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
                                          feedforward=feedforward), draws, tables)
-    ms = [step_metrics(res.t, res.y[i], reference, res.u[i]) for i in range(n)]
+    ms = [step_metrics(res.t, res.y[i], reference, res.u_cmd[i]) for i in range(n)]
     return {"overshoot": np.array([m.overshoot for m in ms]),
             "settling_time": np.array([m.settling_time for m in ms]),
             "peak_voltage": np.array([m.peak_voltage for m in ms]),
