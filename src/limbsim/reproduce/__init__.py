@@ -18,4 +18,5 @@ SECTIONS: dict[str, str] = {
     "emg": "limbsim.reproduce.emg:run",
     "cdmit": "limbsim.reproduce.cdmit:run",
     "independent_physics": "limbsim.reproduce.independent_physics:run",
+    "force_control": "limbsim.reproduce.force_control:run",
 }
