@@ -17,6 +17,7 @@ from . import model_commands  # noqa: E402,F401
 from . import reproduce_command  # noqa: E402,F401
 from . import control_commands  # noqa: E402,F401
 from . import emg_commands  # noqa: E402,F401
+from . import grasp_commands  # noqa: E402,F401
 from . import finger_commands  # noqa: E402,F401
 from . import animate_commands  # noqa: E402,F401
 

@@ -1,0 +1,77 @@
+"""``limbsim grasp``: force control and the supervised grasp on hand9 with the contact model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from .common import console, fail, load_robot
+from .main import app
+
+SCHEMES = ("explicit", "estimated", "hybrid", "supervised")
+
+
+@app.command()
+def grasp(
+    robot: str = typer.Argument(..., help="hand9 (the force-control scenes are built for it)."),
+    scheme: str = typer.Option("supervised", "--scheme", "-s", help=f"One of {', '.join(SCHEMES)}."),
+    obj: str = typer.Option("cylinder", "--object", help="Fixed object of the supervised grasp: "
+                            "cylinder, sphere, box or wall."),
+    force: float = typer.Option(None, "--force", "-f", help="Force target [N]: per finger for --scheme "
+                                "supervised (default 1.4 N, Smaby 2004's lightest pinch), else the set-point (1 N)."),
+    grip: str = typer.Option("tripod", "--grip", help="Supervised grip primitive: tripod or tip_pinch."),
+    out: Path = typer.Option(Path("grasp"), "--out", "-o", help="Directory for figures and CSV."),
+) -> None:
+    """Run a force-control scheme of seed 000 §3.2 on hand9 against fixed surfaces and write its figures."""
+    from ..contact.scenarios import OBJECTS, grasp_object, run_estimated, run_explicit, run_hybrid, run_supervised
+    from ..control.supervisor import GRIP_FINGERS, GRIP_FORCE_PRESETS, GraspPlan
+
+    r = load_robot(robot)
+    if r.name != "hand9":
+        fail(f"robot: the grasp scenes are built for hand9, got {r.name!r}")
+    if scheme not in SCHEMES:
+        fail(f"--scheme: expected one of {', '.join(SCHEMES)}, got {scheme!r}")
+    if obj not in OBJECTS:
+        fail(f"--object: expected one of {', '.join(OBJECTS)}, got {obj!r}")
+    if grip not in GRIP_FINGERS:
+        fail(f"--grip: expected one of {', '.join(GRIP_FINGERS)}, got {grip!r}")
+    if force is not None and not (np.isfinite(force) and 0 < force <= 20):
+        fail(f"--force: must be in (0, 20] N, got {force}")
+    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console) as bar:
+        task = bar.add_task(f"simulating {scheme}", total=1.0)
+        progress = lambda fraction: bar.update(task, completed=fraction)  # noqa: E731
+        if scheme == "supervised":
+            target = GRIP_FORCE_PRESETS["light"] if force is None else force
+            plan = GraspPlan(grip=grip, force=target, force_max=max(target, GRIP_FORCE_PRESETS["firm"]))
+            run = run_supervised(r, plan, grasp_object(r, obj, grip), progress=progress)
+        elif scheme == "explicit":
+            run = run_explicit(r, force=1.0 if force is None else force, progress=progress)
+        elif scheme == "estimated":
+            run = run_estimated(r, force=1.0 if force is None else force, progress=progress)
+        else:
+            run = run_hybrid(r, force=1.0 if force is None else force, progress=progress)
+    from ..contact.figures import plot_force_errors, plot_run
+
+    out.mkdir(parents=True, exist_ok=True)
+    files = [run.result.save_csv(out / f"grasp_{scheme}.csv"),
+             plot_run(run, out / f"grasp_{scheme}.png", f"hand9: {scheme} force control"),
+             plot_force_errors(run, out / f"grasp_{scheme}_force_errors.png", f"hand9: {scheme} force errors")]
+    table = Table(title=f"hand9: {scheme} ({run.meta.get('control_rate', 0):g} Hz)")
+    for col in ("point", "peak set-point [N]", "peak controller's measure [N]", "peak true force [N]",
+                "final true force [N]"):
+        table.add_column(col, justify="right")
+    peak = lambda f, k: np.linalg.norm(f[:, k], axis=1).max(initial=0.0)  # noqa: E731
+    for k, point in enumerate(run.points):
+        table.add_row(point, f"{peak(run.force_ref, k):.4f}", f"{peak(run.force_estimate, k):.4f}",
+                      f"{peak(run.force_true, k):.4f}", f"{np.linalg.norm(run.force_true[-1, k]):.4f}")
+    console.print(table)
+    if run.supervisor is not None:
+        phases = ", ".join(f"{p} {t:.2f} s" for p, t in run.supervisor.phase_times().items())
+        console.print(f"supervisor: {run.supervisor.outcome}; phases: {phases}")
+    console.print("wrote " + ", ".join(str(f) for f in files))
+    if run.diverged:
+        fail(f"{run.diverged} — partial log written to {out}", code=1)
