@@ -169,12 +169,14 @@ class Estimate:
         Estimated noise standard deviation of each joint's torque [N·m].
     condition : float
         Condition number of the weighted regressor (columns scaled).
+    covariance : (r, r) ndarray
     """
 
     values: np.ndarray
     std: np.ndarray
     joint_sigma: np.ndarray
     condition: float
+    covariance: np.ndarray
 
     def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper confidence bounds (normal quantile; thousands of rows)."""
@@ -219,7 +221,7 @@ def weighted_least_squares(robot, base: BaseParameters, q, qd, qdd, tau) -> Esti
     Ws = Ww / scale
     variance = np.sum((yw - Ww @ theta) ** 2) / dof  # ≈ 1 when the weights are right
     cov = variance * np.linalg.inv(Ws.T @ Ws) / np.outer(scale, scale)
-    return Estimate(theta, np.sqrt(np.diag(cov)), sigma, float(np.linalg.cond(Ws)))
+    return Estimate(theta, np.sqrt(np.diag(cov)), sigma, float(np.linalg.cond(Ws)), cov)
 
 
 def relative_rms_error(predicted, reference) -> float:
@@ -267,46 +269,67 @@ def _to_theta(chi: np.ndarray, n: int) -> np.ndarray:
     return np.array(out)
 
 
-def _to_chi(theta: np.ndarray, n: int) -> np.ndarray:
-    out = []
+def _to_chi(theta: np.ndarray, n: int, jacobian: bool = False):
+    """Standard parameters of log-Cholesky coordinates, and optionally dχ/dθ (block diagonal)."""
     per = len(_TRIL[0]) + 1
+    chi = np.zeros(11 * n)
+    jac = np.zeros((11 * n, per * n)) if jacobian else None
     for j in range(n):
         t = theta[per * j: per * (j + 1)]
         L = np.zeros((4, 4))
         L[_TRIL] = t[:-1]
         L[np.diag_indices(4)] = np.exp(np.diag(L))
-        out += list(_from_pseudo(L @ L.T)) + [np.exp(t[-1])]
-    return np.array(out)
+        chi[11 * j: 11 * j + 10] = _from_pseudo(L @ L.T)
+        chi[11 * j + 10] = np.exp(t[-1])
+        if jacobian:
+            for k, (a, b) in enumerate(zip(*_TRIL)):
+                dL = np.zeros((4, 4))
+                dL[a, b] = L[a, b] if a == b else 1.0  # d exp(t)/dt = exp(t) on the diagonal
+                dP = dL @ L.T + L @ dL.T
+                jac[11 * j: 11 * j + 10, per * j + k] = _from_pseudo(dP)  # linear in P
+            jac[11 * j + 10, per * j + per - 1] = chi[11 * j + 10]
+    return (chi, jac) if jacobian else chi
 
 
-def physically_consistent_estimate(robot, base: BaseParameters, q, qd, qdd, tau, prior: np.ndarray,
-                                   prior_weight: float = 1e-3, joint_sigma: np.ndarray | None = None) -> np.ndarray:
-    """Standard parameters (n·11,) that fit the torques and are physically consistent.
+def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, prior: np.ndarray,
+                                   prior_weight: float = 1e-2) -> np.ndarray:
+    """Standard parameters (n·11,) whose base parameters fit `estimate` and are physically consistent.
+
+    Minimises ``‖C⁻¹ᐟ²(K χ(θ) − χ̂_b)‖² + λ ‖θ − θ_prior‖²`` over log-Cholesky
+    coordinates θ of each link's pseudo-inertia and log rotor inertias, with C
+    the covariance of the least-squares estimate χ̂_b and K the grouping matrix.
 
     Parameters
     ----------
+    base : BaseParameters
+    estimate : Estimate
+        From :func:`weighted_least_squares`.
     prior : (n·11,) ndarray
         Standard parameters the unidentifiable directions are pulled toward
         (CAD values); it must itself be physically consistent.
     prior_weight : float
-        Weight of the prior relative to the (whitened) torque residuals.
-    joint_sigma : (n,) ndarray, optional
-        Torque noise per joint (from :func:`weighted_least_squares`); default 1.
+        λ, relative to the whitened fit (whose residuals are of order 1).
 
     Returns
     -------
     (n·11,) ndarray
         Positive masses and rotor inertias, pseudo-inertias positive definite.
     """
-    n = robot.n
-    W = np.vstack([regressor(robot, a, b, c, friction=False) for a, b, c in zip(q, qd, qdd)])
-    sigma = np.ones(n) if joint_sigma is None else np.asarray(joint_sigma, float)
-    weights = np.tile(1.0 / sigma, len(q))
-    Ww, yw = W * weights[:, None], np.asarray(tau, float).reshape(-1) * weights
-    theta0 = _to_theta(np.asarray(prior, float), n)
+    prior = np.asarray(prior, float)
+    n = prior.size // 11
+    if prior.size != 11 * n or len(base.names) != prior.size:
+        raise ValueError(f"prior must have {len(base.names)} standard parameters (11 per joint), got {prior.size}")
+    K = base.combination_matrix()
+    whiten = np.linalg.inv(np.linalg.cholesky(estimate.covariance))
+    theta0 = _to_theta(prior, n)
+    root = np.sqrt(prior_weight)
 
     def residual(theta):
-        return np.concatenate([Ww @ _to_chi(theta, n) - yw, np.sqrt(prior_weight) * (theta - theta0)])
+        return np.concatenate([whiten @ (K @ _to_chi(theta, n) - estimate.values), root * (theta - theta0)])
 
-    res = scipy.optimize.least_squares(residual, theta0, method="trf", x_scale="jac", max_nfev=200)
+    def jacobian(theta):
+        _, dchi = _to_chi(theta, n, jacobian=True)
+        return np.vstack([whiten @ K @ dchi, root * np.eye(theta.size)])
+
+    res = scipy.optimize.least_squares(residual, theta0, jac=jacobian, method="trf", max_nfev=500)
     return _to_chi(res.x, n)
