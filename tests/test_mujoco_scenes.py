@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from limbsim.sim.mujoco_scenes import grasp_metrics, make_scene, piecewise_rest
+from limbsim.sim.mujoco_scenes import SlipResponse, grasp_metrics, hand9_grasp, make_scene, piecewise_rest
 from limbsim.sim.result import SimulationResult
 
 
@@ -70,3 +70,21 @@ def test_piecewise_rest_stops_at_every_point():
 def test_unknown_scene_is_named():
     with pytest.raises(ValueError, match="hand9_grasp"):
         make_scene("juggling")
+
+
+def test_slip_response_holds_a_heavier_cylinder():
+    """At 250 g the default grip lets the cylinder slide out; raising the finger gains on slip keeps it."""
+    without = hand9_grasp(quick=True, mass=0.25, slip_response=False)
+    metrics_without = grasp_metrics(without, without.run())
+    responding = hand9_grasp(quick=True, mass=0.25, slip_response=True)
+    metrics = grasp_metrics(responding, responding.run())
+    assert metrics_without.slip > 0.01 and metrics_without.lift < 0.01
+    assert metrics.slip < 0.002 and metrics.lift > 0.045
+    lift_start = next(start for name, start, _ in responding.phases if name == "lift")
+    assert responding.supervisor.events and min(responding.supervisor.events) >= lift_start
+
+
+def test_slip_response_rejects_bad_parameters(hand_run):
+    scene, _ = hand_run
+    with pytest.raises(ValueError, match="step"):
+        SlipResponse(scene.controller, range(6), "cylinder", "mount", (0, 1), step=0.5)

@@ -69,6 +69,8 @@ def run(ctx: ReportContext) -> Section:
             rows += _arm_tracking_rows(scene, record)
         figures.append(_time_plot(ctx, scene, record))
         figures += _stills(ctx, scene, record)
+    if not ctx.quick:
+        rows += _slip_response_rows(ctx)
     section.figures = figures
     section.text = (
         "The MuJoCo model is exported from the same description as the Pinocchio model (body placements from "
@@ -80,9 +82,27 @@ def run(ctx: ReportContext) -> Section:
         "hand9 is carried by a servoed carriage (the arm is not part of hand9) and grasps with the middle and index "
         "fingers against a palm plate; its thumb, whose CMC sits 6.2 cm proximal with a 45° axis, would sweep "
         "through the cylinder and is kept abducted. arm15 uses the thesis's computed-torque gains (Tables 3.2–3.3) "
-        "at a 5 kHz control rate. The supervisor is a script of phases; the grasp supervisor of issue 4 and slip "
-        "response are not part of these runs.")
+        "at a 5 kHz control rate. The supervisor is a script of phases; in hand9_grasp a slip response raises the "
+        "finger gains ×1.5 whenever the cylinder has moved 0.3 mm in the hand (an ideal slip sensor). "
+        "The grasp supervisor of issue 4 is not part of these runs.")
     return section
+
+
+def _slip_response_rows(ctx: ReportContext) -> list[Comparison]:
+    """A 250 g cylinder, beyond the default grip: with and without the slip response."""
+    from ..sim.mujoco_scenes import hand9_grasp
+
+    rows = []
+    for respond in (False, True):
+        ctx.progress(f"independent physics: 250 g cylinder, slip response {'on' if respond else 'off'}")
+        scene = hand9_grasp(mass=0.25, slip_response=respond)
+        m = grasp_metrics(scene, scene.run())
+        label = "with" if respond else "without"
+        events = f"; {len(scene.supervisor.events)} gain raises" if respond else ""
+        rows.append(Comparison(f"hand9_grasp, 250 g cylinder, {label} slip response: lift [mm] / slip [mm]",
+                               "— (seed 000's supervisor has no slip response)",
+                               f"{1e3 * m.lift:.1f} / {1e3 * m.slip:.1f}", None, f"commanded lift 50 mm{events}"))
+    return rows
 
 
 def _arm_tracking_rows(scene, record) -> list[Comparison]:

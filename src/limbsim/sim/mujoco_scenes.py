@@ -19,8 +19,9 @@ the contacts:
     it 20 cm and puts it down (see :func:`arm15_glass`).
 
 The supervisor is a script of phases with joint and mount set-points
-(quintic rest-to-rest motions); the grasp supervisor of issue 4 can replace it
-because it drives the same :class:`~limbsim.control.base.Controller`.
+(quintic rest-to-rest motions) and, for hand9, a slip response
+(:class:`SlipResponse`); the grasp supervisor of issue 4 can replace it because
+it drives the same :class:`~limbsim.control.base.Controller`.
 The controller is PD plus gravity compensation from a limbsim model whose
 gravity is the scene's gravity in the robot's frame.
 """
@@ -41,7 +42,7 @@ from ..models.mjcf import ContactSettings, Mount, SceneObject, build_mujoco_mode
 from ..robot import Robot, load
 from .mujoco_sim import CoSimulation, MujocoPlant, Record
 
-__all__ = ["Scene", "SCENES", "make_scene", "hand9_grasp", "arm15_glass", "grasp_metrics", "GraspMetrics", "piecewise_rest"]
+__all__ = ["Scene", "SCENES", "make_scene", "hand9_grasp", "arm15_glass", "SlipResponse", "grasp_metrics", "GraspMetrics", "piecewise_rest"]
 
 #: Settings of the grasp scenes: elliptic cones, impratio 10 and no-slip iterations
 #: keep a held object from creeping (see limbsim.models.mjcf).
@@ -76,6 +77,10 @@ class Scene:
         The body the object is held by (slip is measured relative to it).
     tracked : (sequence of int, sequence of str)
         Joints and phases whose tracking error is reported (joints not blocked by the object).
+    quick : bool
+        Whether the phases were shortened.
+    supervisor : SlipResponse or None
+        Called at every control tick (see :class:`~limbsim.sim.mujoco_sim.CoSimulation`).
     """
 
     name: str
@@ -91,6 +96,7 @@ class Scene:
     hand_body: str
     tracked: tuple
     quick: bool = False
+    supervisor: object = None
 
     @property
     def duration(self) -> float:
@@ -108,7 +114,7 @@ class Scene:
         """The co-simulation of this scene, from the plant's current state."""
         mount = None if self.mount_reference is None else (lambda t: self.mount_reference.evaluate(t).q)
         return CoSimulation(self.plant, self.controller, self.reference.evaluate, self.control_period,
-                            mount_reference=mount, watch=[self.target, self.hand_body])
+                            mount_reference=mount, watch=[self.target, self.hand_body], supervisor=self.supervisor)
 
     def run(self, progress: Callable[[float], None] | None = None) -> Record:
         """Simulate the whole scene; the record's ``meta["scene"]`` names it (for replay)."""
@@ -153,6 +159,78 @@ def with_gravity(robot: Robot, rotation: np.ndarray, gravity=(0.0, 0.0, -9.81)) 
     return Robot(dataclasses.replace(robot.description, gravity=g))
 
 
+class SlipResponse:
+    """Tighten the grip when the held object slips.
+
+    An addition to the supervisor phases of seed 000 Fig. 2.12, which has no slip
+    response.
+
+    While active, the object's position in the hand's frame is compared with the
+    position at the last event; when it has moved more than `threshold`, the
+    proportional gains of the gripping joints are multiplied by `step` (up to
+    `max_gain` times their initial value) and the position becomes the new
+    reference. The slip sensor is ideal: MuJoCo's object pose relative to the
+    hand (a prosthesis would infer slip from its tactile signals).
+
+    Parameters
+    ----------
+    controller : Controller
+        With a ``kp`` array (PD + gravity, PID).
+    joints : sequence of int
+        The gripping joints whose gains are raised.
+    target, hand : str
+        The object's and the hand's body names.
+    window : (float, float)
+        Times between which the response is active [s] (while the object is carried).
+    threshold : float
+        Slip that triggers an event [m].
+    step, max_gain : float
+        Gain factor per event and its cap.
+    refractory : float
+        Minimum time between events [s].
+
+    Attributes
+    ----------
+    events : list of float
+        Times of the events [s].
+    """
+
+    def __init__(self, controller: Controller, joints, target: str, hand: str, window: tuple[float, float],
+                 threshold: float = 3e-4, step: float = 1.5, max_gain: float = 8.0, refractory: float = 0.02):
+        if not (threshold > 0 and step > 1 and max_gain >= 1 and refractory >= 0):
+            raise ValueError("threshold must be > 0, step > 1, max_gain >= 1, refractory >= 0")
+        self.controller = controller
+        self.joints = np.asarray(joints, dtype=int)
+        self.target, self.hand = target, hand
+        self.window = window
+        self.threshold, self.step, self.max_gain, self.refractory = threshold, step, max_gain, refractory
+        self._kp0 = np.array(controller.kp, float)
+        self.reset()
+
+    def reset(self) -> None:
+        """Restore the controller's gains and forget the events."""
+        self.controller.kp[:] = self._kp0
+        self.events: list[float] = []
+        self._reference = None
+
+    def __call__(self, t: float, plant: MujocoPlant) -> None:
+        if not self.window[0] <= t < self.window[1]:
+            return
+        data = plant.data
+        hand = data.body(self.hand)
+        position = hand.xmat.reshape(3, 3).T @ (data.body(self.target).xpos - hand.xpos)
+        if self._reference is None:
+            self._reference = position
+            return
+        slipped = np.linalg.norm(position - self._reference) > self.threshold
+        rested = not self.events or t - self.events[-1] >= self.refractory
+        gain = self.controller.kp[self.joints] / self._kp0[self.joints]
+        if slipped and rested and np.all(gain * self.step <= self.max_gain + 1e-12):
+            self.controller.kp[self.joints] *= self.step
+            self._reference = position
+            self.events.append(t)
+
+
 # -- hand9: the free cylinder ---------------------------------------------------------
 
 #: Hand frame → scene: flexion axes (hand x) vertical, phalanges (hand z) along scene x.
@@ -161,7 +239,7 @@ TABLE_TOP = 0.40  # [m]
 
 
 def hand9_grasp(quick: bool = False, mass: float = 0.1, radius: float = 0.03, lift: float = 0.05,
-                hold_time: float = 2.0, friction: float = 0.8) -> Scene:
+                hold_time: float = 2.0, friction: float = 0.8, slip_response: bool = True) -> Scene:
     """hand9 grasps, lifts, holds, places and releases a free cylinder.
 
     Parameters
@@ -176,6 +254,8 @@ def hand9_grasp(quick: bool = False, mass: float = 0.1, radius: float = 0.03, li
         Duration of the hold phase [s].
     friction : float
         The cylinder's sliding friction (the fingers' is 1; MuJoCo uses the larger).
+    slip_response : bool
+        Raise the fingers' gains when the cylinder slips (:class:`SlipResponse`).
 
     Returns
     -------
@@ -220,11 +300,15 @@ def hand9_grasp(quick: bool = False, mass: float = 0.1, radius: float = 0.03, li
     controller = PDGravity(controller_model, kp=inertia * omega**2 + 0.05, kv=2 * inertia * omega,
                            tau_max=np.tile([0.12, 0.06, 0.03], 3))
     plant.set_state(open_q)
+    # Active while the cylinder is carried: from the start of the lift to the put-down.
+    window = (phases[2][1], phases[4][1])
+    supervisor = SlipResponse(controller, range(6), "cylinder", "mount", window) if slip_response else None
     return Scene(name="hand9_grasp", robot=robot, plant=plant, controller=controller,
                  reference=piecewise_rest(t, joint_points), mount_reference=mount_ref, phases=phases,
                  target="cylinder", control_period=GRASP_SETTINGS.timestep,
                  camera=dict(lookat=glass_pos + [0.02, 0, 0.02], distance=0.45, azimuth=-120, elevation=-20),
-                 hand_body="mount", tracked=(list(range(robot.n)), ("approach", "withdraw")), quick=quick)
+                 hand_body="mount", tracked=(list(range(robot.n)), ("approach", "withdraw")), quick=quick,
+                 supervisor=supervisor)
 
 
 # -- arm15: the glass on a table -------------------------------------------------------

@@ -215,6 +215,9 @@ class CoSimulation:
         Set-points of the mount's position servos (the scene's "arm").
     watch : sequence of str
         Bodies whose poses are recorded (the grasped object).
+    supervisor : object with ``reset()`` and ``__call__(t, plant)``, optional
+        Called at every tick before the controller, with the plant's state up to
+        date; it may change the controller (a grasp supervisor's slip response).
 
     Examples
     --------
@@ -233,7 +236,7 @@ class CoSimulation:
 
     def __init__(self, plant: MujocoPlant, controller: Controller, reference: Callable[[float], Reference],
                  control_period: float, mount_reference: Callable[[float], np.ndarray] | None = None,
-                 watch: Sequence[str] = ()):
+                 watch: Sequence[str] = (), supervisor=None):
         if controller.n != plant.robot.n:
             raise ValueError(f"controller: drives {controller.n} joints, the robot has {plant.robot.n}")
         if not control_period > 0:
@@ -244,6 +247,7 @@ class CoSimulation:
         self.substeps = max(1, int(round(control_period / plant.model.opt.timestep)))
         self.control_period = self.substeps * plant.model.opt.timestep
         self.mount_reference = mount_reference
+        self.supervisor = supervisor
         model = plant.model
         self._mount_actuators = np.array([i for i in range(model.nu) if model.actuator(i).name.startswith("mount_")],
                                          dtype=int)
@@ -278,9 +282,13 @@ class CoSimulation:
         touch = np.empty((ticks + 1, len(plant.tips)))
         bodies = {name: np.empty((ticks + 1, 7)) for name in self._watch}
         self.controller.reset()
+        if self.supervisor is not None:
+            self.supervisor.reset()
         every = max(1, ticks // 100)
         for k in range(ticks + 1):
             t = data.time
+            if self.supervisor is not None:
+                self.supervisor(t, plant)
             q, qd = plant.state()
             ref = self.reference(t)
             tau = self.controller.torque(t, q, qd, ref)
