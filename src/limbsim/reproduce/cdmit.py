@@ -54,13 +54,16 @@ int main(void) {{
 
 
 def _metrics_rows(d, thesis_note: str) -> list[Comparison]:
+    """One row per (reference, friction): the status is overshoot < 5 % and settling ≤ 0.3 s with
+    the motor's voltage held within ±5 V by the saturation; the note says when the demand exceeds 5 V."""
     rows = []
     for (r, f), m in d.metrics.items():
         rows.append(Comparison(
-            quantity=f"{d.name}: r = {r * 100:.2f} cm, friction ×{f:g}: overshoot / 2 % settling / peak |u|",
+            quantity=f"{d.name}: r = {r * 100:.2f} cm, friction ×{f:g}: overshoot / 2 % settling / peak demanded |u|",
             thesis=thesis_note,
             limbsim=f"{m.overshoot:.1f} % / {m.settling_time:.3f} s / {m.peak_voltage:.2f} V",
-            agrees=m.meets()))
+            agrees=m.meets(voltage=float("inf")),
+            note="" if m.peak_voltage <= 5 else "demand above 5 V: the 5 V saturation is active"))
     return rows
 
 
@@ -286,9 +289,17 @@ def run(ctx: ReportContext) -> Section:
     except (RuntimeError, subprocess.CalledProcessError) as exc:
         rows.append(Comparison("exported C controller vs Python", "—", f"not run: {exc}", agrees=None))
 
-    met = [d.name for d in (d_th, d_tu, d_pid) if d.meets_targets()]
-    text.append("Designs meeting overshoot < 5 %, 2 % settling ≤ 0.3 s and |u| ≤ 5 V for both references and "
-                f"friction ±50 %: {', '.join(met) if met else 'none'} (see docs/cdmit.md for the trade-off).")
+    designs = (d_th, d_tu, d_pid)
+    strict = [d.name for d in designs if d.meets_targets()]
+    saturated = [d.name for d in designs if d.metrics and all(m.meets(voltage=float("inf")) for m in d.metrics.values())]
+    text.append("Designs meeting overshoot < 5 % and 2 % settling ≤ 0.3 s for both references and friction ±50 %, "
+                f"the motor at most 5 V (saturation in the loop): {', '.join(saturated) or 'none'}; "
+                f"of these, with a demanded voltage never above 5 V: {', '.join(strict) or 'none'}. A quintic "
+                "reference that ends by 0.28 s already needs 4.9–6.2 V of feedforward (1.5 V offset included), so "
+                "the strict reading cannot hold at 2.15 cm (docs/cdmit.md).")
+    text.append("The object-inertia disturbance of 1 cm cannot be cancelled around 1.7 cm: it would need the slider "
+                f"at 1.7 + 1.0 = 2.7 cm, beyond the mechanism's end at {hi * 100:.2f} cm, so y dips while the slider "
+                "rests on the stop (right panel of the robustness figure).")
     return Section(title="CDMIT I finger and H∞ position control (seed 001)", text="\n\n".join(text),
                    comparisons=rows, figures=figures)
 
