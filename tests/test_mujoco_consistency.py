@@ -36,7 +36,21 @@ def test_total_mass_and_fingertip_sensors(robot):
     total = sum(f.mass for f in robot.description.frames)
     assert model.body_subtreemass[0] == pytest.approx(total, rel=1e-12)
     tips = fingertips(robot)
-    assert [model.sensor(i).name for i in range(model.nsensor)] == [f"touch_{t}" for t in tips]
+    assert [model.sensor(i).name for i in range(model.nsensor)] == [f"{kind}_{t}" for t in tips
+                                                                    for kind in ("touch", "force")]
+
+
+def test_fingertip_force_sensor_carries_the_distal_weight(hand9, rng):
+    """At rest under gravity compensation, each distal phalanx is held up by exactly its weight."""
+    plant = MujocoPlant(hand9, consistency_model(hand9))
+    q = hand9.random_configuration(rng)
+    plant.set_state(q)
+    plant.apply_torque(hand9.gravity(q))
+    mujoco.mj_forward(plant.model, plant.data)
+    masses = np.array([plant.model.body_mass[plant.model.site_bodyid[plant.model.site(t).id]] for t in plant.tips])
+    forces = plant.tip_forces()
+    np.testing.assert_allclose(np.abs(forces[:, 2]), masses * 9.81, rtol=1e-9)
+    np.testing.assert_allclose(forces[:, :2], 0.0, atol=1e-12)
 
 
 @settings(max_examples=15, deadline=None)

@@ -26,7 +26,9 @@ What the export writes
 - at every fingertip (a fixed frame without children) a site covering the
   distal capsule, 1.5 times its radius — a touch sensor only sums contacts
   *inside* its site, so a site the size of the fingertip misses most of them —
-  with a ``touch`` sensor named ``touch_<tip>``;
+  with a ``touch`` sensor named ``touch_<tip>`` and a 3D ``force`` sensor
+  ``force_<tip>`` (the force the middle phalanx exerts on the distal one, site
+  axes: contact, weight and inertia of the distal phalanx together);
 - scene objects (:class:`SceneObject`: cylinder "glass", sphere, box, table)
   and an optional :class:`Mount` that places the robot base in the scene and
   may move it along world axes with position-servoed slide joints (the "arm"
@@ -302,7 +304,7 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
     >>> hand = limbsim.load("hand9")
     >>> m = mujoco.MjModel.from_xml_string(robot_mjcf(hand))
     >>> m.nv, m.nu, m.nsensor
-    (9, 9, 3)
+    (9, 9, 6)
     """
     if not 0 < min_radius <= max_radius:
         raise ValueError(f"min_radius must be in (0, max_radius], got {min_radius}, {max_radius}")
@@ -402,6 +404,7 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
             ET.SubElement(body, "site", name=tip, type="capsule", fromto=_fmt(np.r_[0, 0, 0, p]),
                           size=repr(1.5 * radii[j]), rgba="0.2 0.8 0.2 0.15")
             ET.SubElement(sensors, "touch", name=f"touch_{tip}", site=tip)
+            ET.SubElement(sensors, "force", name=f"force_{tip}", site=tip)
         motor = dict(name=name, joint=name, gear="1")
         if math.isfinite(f.effort_limit):
             motor["ctrlrange"] = _fmt([-f.effort_limit, f.effort_limit])

@@ -101,6 +101,7 @@ class MujocoPlant:
         self.dof_index = np.array([model.jnt_dofadr[j.id] for j in joints])
         self.tips = fingertips(robot)
         self._touch = [model.sensor(f"touch_{tip}").adr[0] for tip in self.tips]
+        self._force = [(model.sensor(f"force_{tip}").adr[0], model.site(tip).id) for tip in self.tips]
 
     @property
     def time(self) -> float:
@@ -128,6 +129,12 @@ class MujocoPlant:
     def touch(self) -> np.ndarray:
         """Normal contact force summed inside each fingertip's site [N]; (number of tips,)."""
         return self.data.sensordata[self._touch].copy()
+
+    def tip_forces(self) -> np.ndarray:
+        """Force on each distal phalanx from its parent, world axes [N]; (number of tips, 3)."""
+        data = self.data
+        return np.array([data.site_xmat[site].reshape(3, 3) @ data.sensordata[adr:adr + 3]
+                         for adr, site in self._force])
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """Joint torques from ``mj_inverse`` at the given state and accelerations; (n,).
