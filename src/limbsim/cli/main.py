@@ -15,6 +15,7 @@ app = typer.Typer(
 # Each command module adds its commands to `app` on import.
 from . import model_commands  # noqa: E402,F401
 from . import reproduce_command  # noqa: E402,F401
+from . import symbolic_commands  # noqa: E402,F401
 from . import control_commands  # noqa: E402,F401
 from . import emg_commands  # noqa: E402,F401
 from . import grasp_commands  # noqa: E402,F401

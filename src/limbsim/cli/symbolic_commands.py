@@ -1,0 +1,212 @@
+"""``limbsim symbolic``, ``limbsim baseparams``, ``limbsim identify``: symbolic models, base parameters, identification."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.progress import Progress
+from rich.table import Table
+
+from ..io import atomic_path, atomic_write_text
+from .common import console, fail, load_robot
+from .main import app
+
+_WHAT = ("fk", "jacobian", "dynamics", "mass", "gravity")
+_FORMATS = ("latex", "python", "c")
+
+
+def build_program(robot, what: str, symbolic_lengths: bool):
+    """The program for `what`, and the model it came from."""
+    from ..symbolic import SymbolicModel, gravity_program, inverse_dynamics_program, mass_matrix_program
+
+    model = SymbolicModel(robot.description, geometry="symbolic" if symbolic_lengths else "numeric")
+    makers = {
+        "fk": model.fk_program, "jacobian": model.jacobian_program,
+        "dynamics": lambda: inverse_dynamics_program(model),
+        "mass": lambda: mass_matrix_program(model), "gravity": lambda: gravity_program(model),
+    }
+    return makers[what](), model
+
+
+@app.command()
+def symbolic(
+    robot: str = typer.Argument(..., help="Shipped robot name (hand9, arm15) or a .toml file."),
+    what: str = typer.Option("fk", "--what", help="fk | jacobian | dynamics | mass | gravity."),
+    fmt: str = typer.Option("latex", "--format", help="latex | python | c."),
+    out: Path = typer.Option(None, "--out", help="Write to this file instead of printing."),
+    cse: bool = typer.Option(True, "--cse/--no-cse", help="Extract common subexpressions (python, c)."),
+) -> None:
+    """Closed-form model of ROBOT from its description: LaTeX, NumPy code or C code.
+
+    LaTeX uses symbolic lengths (D2, R5, …) and the C12 = cos(q1+q2) notation, in
+    closed form for small models and as a program of intermediates otherwise;
+    Python and C use the description's numbers. Inputs: q, qd, qdd (per joint,
+    frame-numbered), p (13 standard parameters per joint), g (gravity, world).
+    """
+    if what not in _WHAT:
+        fail(f"--what: expected one of {', '.join(_WHAT)}, got {what!r}")
+    if fmt not in _FORMATS:
+        fail(f"--format: expected one of {', '.join(_FORMATS)}, got {fmt!r}")
+    r = load_robot(robot)
+    from ..symbolic import c_source, python_source
+    from ..symbolic.latex import latex_program
+
+    with console.status(f"generating {what} of {r.name}"):
+        program, model = build_program(r, what, symbolic_lengths=(fmt == "latex"))
+        if fmt == "latex":
+            text = latex_program(program, model.trig_values(), labels=_labels(program, model, what))
+        else:
+            program = program.with_cse() if cse else program
+            text = ("import numpy as np\n\n\n" + python_source(program)) if fmt == "python" else c_source(program)
+    if out is None:
+        console.print(text, markup=False, highlight=False, soft_wrap=True)
+    else:
+        atomic_write_text(out, text)
+        console.print(f"wrote {out} ({len(program.assignments)} intermediates)")
+
+
+def _labels(program, model, what: str) -> list[str]:
+    """Left-hand sides in the theses' notation: ⁰T_j(r, c), Γ_j, A_ij, Q_j."""
+    joints = model.joint_numbers
+    if what == "fk":
+        return [f"{{}}^{{0}}T_{{{name.replace('_', ' ')}}}({r}, {c})"
+                for name in model.leaf_frames() for r in range(1, 4) for c in range(1, 5)]
+    if what == "jacobian":
+        return [f"J_{{{name.replace('_', ' ')}}}({r}, {j})"
+                for name in model.leaf_frames() for r in range(1, 7) for j in joints]
+    if what == "mass":
+        return [f"A_{{{i},{j}}}" for i in joints for j in joints]
+    letter = "Q" if what == "gravity" else r"\Gamma"
+    return [f"{letter}_{{{j}}}" for j in joints]
+
+
+@app.command()
+def baseparams(
+    robot: str = typer.Argument(..., help="Shipped robot name or a .toml file."),
+    states: int = typer.Option(200, "--states", help="Random states stacked into the regressor."),
+    friction: bool = typer.Option(False, "--friction/--no-friction", help="Include FV_j, FS_j."),
+    seed: int = typer.Option(0, "--seed", help="Random seed of the states."),
+) -> None:
+    """Base dynamic parameters of ROBOT: count, names and grouping (seed 000 Table 1.2, seed 002 Table 3.1)."""
+    if states < 1:
+        fail(f"--states must be >= 1, got {states}")
+    r = load_robot(robot)
+    from ..dynamics.base_parameters import base_parameters, stacked_regressor, standard_parameters
+
+    with console.status("stacking the regressor and factorising"):
+        base = base_parameters(r, states=states, friction=friction, rng=np.random.default_rng(seed))
+        W = stacked_regressor(r, states, np.random.default_rng(seed + 1), friction)
+        W = W[:, np.linalg.norm(W, axis=0) > 0]
+        svd_rank = int(np.linalg.matrix_rank(W / np.linalg.norm(W, axis=0), tol=None))
+    values = base.values(standard_parameters(r, friction=friction))
+    table = Table(title=f"{r.name}: {base.rank} base parameters of {len(base.names)} standard")
+    for col in ("base parameter", "value", "combination of standard parameters"):
+        table.add_column(col)
+    for name, value, combo in zip(base.base_names, values, base.combinations(5)):
+        table.add_row(name, f"{value:.6g}", combo.split(" = ", 1)[1])
+    console.print(table)
+    console.print(f"{len(base.zero_indices)} standard parameters have no effect: "
+                  + ", ".join(base.names[i] for i in base.zero_indices))
+    check = "agrees" if svd_rank == base.rank else "DISAGREES"
+    console.print(f"independent count: SVD rank of the regressor over {states} other states = {svd_rank} ({check})")
+
+
+@app.command()
+def identify(
+    robot: str = typer.Argument(..., help="Shipped robot name or a .toml file."),
+    out: Path = typer.Option(..., "--out", help="Output directory."),
+    noise: float = typer.Option(0.01, "--noise", help="Torque noise, fraction of each joint's RMS torque."),
+    samples: int = typer.Option(500, "--samples", help="Measurements along one period of the excitation."),
+    iterations: int = typer.Option(300, "--iterations", help="Excitation optimiser evaluations per restart."),
+    physical: bool = typer.Option(False, "--physical", help="Also a physically consistent estimate."),
+    seed: int = typer.Option(0, "--seed", help="Random seed."),
+) -> None:
+    """Identify ROBOT's base parameters from simulated noisy torques and validate on a fresh trajectory."""
+    if noise < 0:
+        fail(f"--noise must be >= 0, got {noise}")
+    if samples < 10:
+        fail(f"--samples must be >= 10, got {samples}")
+    r = load_robot(robot)
+    from ..dynamics.base_parameters import base_parameters, standard_parameters
+    from ..dynamics.identification import (
+        FourierExcitation, optimise_excitation, physically_consistent_estimate, predict, relative_rms_error,
+        simulate_measurements, weighted_least_squares,
+    )
+
+    rng = np.random.default_rng(seed)
+    with Progress(console=console) as progress:
+        task = progress.add_task("identification", total=5 + physical)
+        base = base_parameters(r, rng=rng)
+        progress.update(task, advance=1, description="optimising the excitation")
+        excitation, condition = optimise_excitation(r, base, iterations=iterations, rng=rng)
+        progress.update(task, advance=1, description="simulating measurements")
+        q, qd, qdd = excitation.samples(samples)
+        tau, _ = simulate_measurements(r, q, qd, qdd, noise, rng)
+        progress.update(task, advance=1, description="weighted least squares")
+        estimate = weighted_least_squares(r, base, q, qd, qdd, tau)
+        progress.update(task, advance=1, description="validating")
+        fresh = FourierExcitation.random(r, rng=rng)
+        qv, qdv, qddv = fresh.samples(samples)
+        measured, true = simulate_measurements(r, qv, qdv, qddv, noise, rng)
+        predicted = predict(r, base, estimate.values, qv, qdv, qddv)
+        progress.update(task, advance=1)
+        physical_values = None
+        if physical:
+            progress.update(task, description="physically consistent estimate")
+            prior = standard_parameters(r, friction=False)
+            physical_values = base.values(physically_consistent_estimate(base, estimate, prior))
+            progress.update(task, advance=1)
+    truth = base.values(standard_parameters(r, friction=False))
+    lo, hi = estimate.interval(0.95)
+    inside = (truth >= lo) & (truth <= hi)
+    summary = {
+        "robot": r.name, "noise": noise, "samples": samples, "base_parameters": base.rank,
+        "condition_number": condition, "inside_95_percent": float(inside.mean()),
+        "validation_relative_rms_vs_measured": relative_rms_error(predicted, measured),
+        "validation_relative_rms_vs_noise_free": relative_rms_error(predicted, true),
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    rows = ["name,true,estimate,std,ci_low,ci_high,inside" + (",physical" if physical else "")]
+    for k, name in enumerate(base.base_names):
+        row = f"{name},{truth[k]:.10g},{estimate.values[k]:.10g},{estimate.std[k]:.4g},{lo[k]:.10g},{hi[k]:.10g},{int(inside[k])}"
+        rows.append(row + (f",{physical_values[k]:.10g}" if physical else ""))
+    atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    _plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
+                     measured, predicted)
+    table = Table(title=f"identification of {r.name}")
+    table.add_column("quantity")
+    table.add_column("value", justify="right")
+    for key, value in summary.items():
+        table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
+    console.print(table)
+    console.print(f"wrote {out / 'estimate.csv'}, {out / 'summary.json'}, {out / 'validation.png'}")
+
+
+def _plot_validation(path: Path, robot, t, measured, predicted) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = 3
+    rows = int(np.ceil(robot.n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.2 * rows), sharex=True, squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= robot.n:
+            ax.axis("off")
+            continue
+        ax.plot(t, measured[:, k] * 1e3, lw=0.8, color="0.6", label="measured (noisy)")
+        ax.plot(t, predicted[:, k] * 1e3, lw=1.0, color="C0", label="identified model")
+        ax.set_title(robot.joint_names[k], fontsize=9)
+        ax.set_ylabel("Γ [mN·m]", fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(f"{robot.name}: validation torques on a fresh excitation")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
