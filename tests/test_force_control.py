@@ -1,0 +1,73 @@
+"""Explicit and hybrid force control: the laws against closed forms, a real contact, bumpless switching."""
+
+import numpy as np
+import pytest
+
+import limbsim
+from limbsim.contact import ContactModel, fingertip
+from limbsim.contact.scenarios import _walls_at_tips, pressing_directions
+from limbsim.control import ComputedTorque
+from limbsim.control.force import ExplicitForceControl, HybridForcePosition, force_profile, selection_switch
+from limbsim.control.trajectory import Reference, hold
+from limbsim.sim import simulate
+
+HAND = limbsim.load("hand9")
+Q = np.radians([20, 30, 20, 30, 40, 20, 30, 10, 10])
+REF = Reference(Q, 0 * Q, 0 * Q)
+
+
+@pytest.mark.parametrize("kfp", [1.0, 200.0, 9e4])
+def test_command_estimate_loop_has_the_closed_form_error(kfp):
+    """PI without feed-forward, estimate from the command: f = K_fp M (f_r − f) + I, so e = f_r / (1 + K_fp) at t = 0."""
+    f_r = np.array([[0.0, -0.8, 0.3]])
+    ctrl = ExplicitForceControl(HAND, [("index_tip", (0, 0, 0))], f_r, law="PI", kfp=kfp, kfi=10.0,
+                                measurement="command", compensate_gravity=False, estimator_damping=0.0)
+    tau = ctrl.torque(0.0, Q, 0 * Q, REF)
+    error = f_r - ctrl.last_measured
+    assert error[0, 1:] == pytest.approx(f_r[0, 1:] / (1 + kfp), rel=1e-9)
+    J = HAND.point_jacobian(Q, "index_tip", (0, 0, 0))
+    assert tau == pytest.approx(J.T @ ctrl.last_command[0], abs=1e-14)
+
+
+def test_active_damping_opposes_the_tip_velocity():
+    ctrl = ExplicitForceControl(HAND, [("middle_tip", (0, 0, 0))], [[0, 0, 0]], law="P", kfp=0.0, kv=2.0,
+                                measurement="command", compensate_gravity=False, estimator_damping=0.0)
+    qd = np.zeros(9)
+    qd[:3] = [1.0, 0.5, 0.2]
+    ctrl.torque(0.0, Q, qd, REF)
+    v = HAND.point_jacobian(Q, "middle_tip", (0, 0, 0)) @ qd
+    assert ctrl.last_command[0] == pytest.approx(-2.0 * v)    # eq 2.10's −K_v Ẋ (2.14 prints +)
+
+
+def test_p_force_control_on_a_contact_reaches_the_set_point():
+    """Eq 2.10 with gravity compensation on the contact model: static equilibrium gives f = f_r exactly."""
+    q0 = np.radians([0, 0, 0, 30, 40, 20, 0, 0, 0])
+    direction = pressing_directions(HAND, q0)["index"]
+    contact = ContactModel(HAND, [fingertip(HAND, "index")], _walls_at_tips(HAND, q0, {"index": direction}, ["index"]))
+    ctrl = ExplicitForceControl(HAND.copy(), [("index_tip", (0, 0, 0))], [0.5 * direction], law="P", kfp=1.0,
+                                kv=1.0, sensor=contact.sensor(["index_tip"]))
+    simulate(HAND, ctrl, hold(q0, 0.1), 0.1, control_rate=10000.0, step=1e-4, external_forces=contact)
+    assert ctrl.last_measured[0] == pytest.approx(0.5 * direction, abs=2e-3)
+
+
+def test_force_profile_is_a_smooth_rise():
+    prof = force_profile([[0.0, 1.0, 2.0]], rise_time=0.5, start=0.1)
+    assert prof.evaluate(0.0).q.tolist() == [0.0, 0.0, 0.0]
+    assert prof.evaluate(1.0).q.tolist() == [0.0, 1.0, 2.0]
+    assert np.abs(prof.evaluate([0.1, 0.6]).qd).max() == 0.0   # at rest at both ends
+
+
+def test_hybrid_switch_is_bumpless():
+    """Across a smooth switch of S the torque moves continuously from the position to the force loop."""
+    ctc = ComputedTorque(HAND, kp=1e4, kv=200.0)
+    fc = ExplicitForceControl(HAND, [("middle_tip", (0, 0, 0))], [[0.0, -1.0, 0.0]], measurement="command")
+    S = selection_switch(9, [0, 1, 2], switch_time=0.1, blend_time=0.02)
+    hybrid = HybridForcePosition(ctc, fc, S)
+    ref = Reference(Q + 0.01, 0 * Q, 0 * Q)
+    times = np.arange(0.0, 0.2, 1e-3)
+    taus = np.array([hybrid.torque(t, Q, 0 * Q, ref) for t in times])
+    assert taus[0] == pytest.approx(ctc.torque(0.0, Q, 0 * Q, ref))
+    assert taus[-1][:3] == pytest.approx(fc.torque(0.2, Q, 0 * Q, ref)[:3])
+    jumps = np.abs(np.diff(taus, axis=0)).max(axis=0)
+    total = np.abs(taus[-1] - taus[0])
+    assert np.all(jumps[:3] <= 0.1 * total[:3] + 1e-12)   # no step: at most a tenth of the change per ms
