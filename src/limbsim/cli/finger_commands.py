@@ -64,21 +64,31 @@ def design_command(
     input_disturbance: float = typer.Option(None, "--input-disturbance",
                                             help="Weight of an input-disturbance channel (default: none, augw)."),
     ts: float = typer.Option(1e-3, "--ts", help="Sample time of the discrete controller [s]."),
+    ramp_time: float = typer.Option(0.0, "--ramp-time", help="Quintic reference prefilter duration [s] (0: step)."),
+    feedforward: bool = typer.Option(False, "--feedforward", help="Feed the nominal model's voltage forward "
+                                                                  "along the prefiltered reference."),
     out: Path = typer.Option(None, "--out", help="Directory for controller.json and controller.c."),
 ) -> None:
-    """H-infinity mixed-sensitivity design on the finger linearised at rest."""
+    """H-infinity mixed-sensitivity design on the finger linearised at rest.
+
+    Without options: the thesis's weights and formulation. limbsim's design is
+    `--weights W --input-disturbance 1 --ramp-time 0.28 --feedforward` (docs/cdmit.md)."""
     from ..control.robust import THESIS_WEIGHTS, load_weights
     from ..control.robust.finger_design import design
 
     if not ts > 0:
         fail(f"--ts must be positive, got {ts}")
+    if not ramp_time >= 0:
+        fail(f"--ramp-time must be >= 0, got {ramp_time}")
+    if feedforward and ramp_time == 0:
+        fail("--feedforward needs a reference path: give --ramp-time > 0")
     try:
         w = load_weights(weights) if weights is not None else THESIS_WEIGHTS
     except ValueError as exc:
         fail(f"--weights: {exc}")
     with console.status("synthesising and evaluating on the nonlinear finger"):
         try:
-            d = design(w, input_disturbance=input_disturbance, Ts=ts)
+            d = design(w, input_disturbance=input_disturbance, Ts=ts, ramp_time=ramp_time, feedforward=feedforward)
         except ValueError as exc:
             fail(str(exc))
     console.print(f"weights: {w.describe()}")
@@ -88,13 +98,16 @@ def design_command(
     console.print(f"margins: GM {m['gain_margin_db']:.1f} dB, PM {m['phase_margin_deg']:.1f} deg, "
                   f"|S|max {m['peak_S']:.2f}, |T|max {m['peak_T']:.2f}, closed loop stable: {m['stable']}")
     table = Table(title="nonlinear finger, step references (friction scale of the nominal 0.5)")
-    for col in ("reference [cm]", "friction", "overshoot [%]", "settling 2% [s]", "peak |u| [V]", "final error [mm]"):
+    for col in ("reference [cm]", "friction", "overshoot [%]", "settling 2% [s]", "peak demanded |u| [V]",
+                "final error [mm]"):
         table.add_column(col, justify="right")
     for (r, f), s in d.metrics.items():
         table.add_row(f"{r * 100:.2f}", f"{f:g}", f"{s.overshoot:.2f}", f"{s.settling_time:.3f}",
                       f"{s.peak_voltage:.2f}", f"{s.final_error * 1e3:.3f}")
     console.print(table)
-    console.print(f"meets overshoot < 5 %, settling <= 0.3 s, |u| <= 5 V in every case: {d.meets_targets()}")
+    loose = all(s.meets(voltage=float("inf")) for s in d.metrics.values())
+    console.print(f"overshoot < 5 % and 2 % settling <= 0.3 s in every case (motor held within 5 V by the "
+                  f"saturation): {loose}; with the demanded voltage also within 5 V: {d.meets_targets()}")
     if out is not None:
         try:
             d.discrete.to_json(out / "controller.json")
