@@ -1,0 +1,56 @@
+"""The grasp supervisor: a fixed-cylinder grasp to ±5 % of its target, and safety properties over random objects."""
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import limbsim
+from limbsim.contact import ContactModel, finger_points
+from limbsim.contact.scenarios import grasp_object
+from limbsim.control.supervisor import GRIP_FORCE_PRESETS, GraspPlan, GraspSupervisor
+from limbsim.control.trajectory import hold
+from limbsim.sim import simulate
+
+HAND = limbsim.load("hand9")
+FAST = dict(approach_time=0.2, close_time=0.3, rise_time=0.2, hold_time=0.3, release_time=0.1, withdraw_time=0.2)
+
+
+def _grasp(plan, obj, duration, tips_only=False):
+    points = [p for f in plan.fingers for p in (finger_points(HAND, f)[-1:] if tips_only else finger_points(HAND, f))]
+    contact = ContactModel(HAND, points, [obj])
+    sup = GraspSupervisor(HAND.copy(), contact.sensor([f"{f}_tip" for f in plan.fingers]), plan)
+    res = simulate(HAND, sup, hold(HAND.q_zero, duration), duration, control_rate=2000.0, step=2.5e-4,
+                   external_forces=contact)
+    return sup, res, contact
+
+
+@pytest.mark.parametrize("preset", ["light", "firm"])
+def test_supervised_cylinder_grasp_reaches_and_holds_its_target(preset):
+    plan = GraspPlan(**FAST).with_force(preset)
+    sup, res, contact = _grasp(plan, grasp_object(HAND, "cylinder"), 1.6)
+    h = sup.history()
+    assert sup.outcome == "completed"
+    holding = h["phase"] == "holding"
+    assert holding.sum() > 100
+    # The contact model's true normal force at each tip, independent of the supervisor's log.
+    true = np.array([[s.normal_force for s in contact.states(q, qd) if s.point.name == tip][:1] or [0.0]
+                     for q, qd in zip(res.q[holding], res.qd[holding]) for tip in ("middle_tip", "index_tip", "thumb_tip")])
+    target = GRIP_FORCE_PRESETS[preset]
+    assert np.abs(true - target).max() <= 0.05 * target
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(kind=st.sampled_from(["cylinder", "sphere"]), size=st.floats(0.006, 0.02),
+       dx=st.floats(-0.006, 0.006), dy=st.floats(-0.01, 0.01), dz=st.floats(-0.01, 0.01),
+       grip=st.sampled_from(["tripod", "tip_pinch"]))
+def test_supervisor_never_pushes_before_contact_and_stays_in_range(kind, size, dx, dy, dz, grip):
+    plan = GraspPlan(grip=grip, grasp_timeout=0.6, **FAST)
+    sup, res, _ = _grasp(plan, grasp_object(HAND, kind, grip, size, (dx, dy, dz)), 1.4, tips_only=True)
+    h = sup.history()
+    commanded = np.linalg.norm(h["force_command"], axis=2) > 0
+    assert not np.any(commanded & ~h["in_contact"] & (h["normal_force"] <= 0))   # only ever against a contact
+    first_contact = np.cumsum(h["in_contact"], axis=0) > 0
+    assert not np.any(commanded & ~first_contact)                                  # never before the first touch
+    assert np.all(h["q_ref"] >= HAND.q_min - 1e-12) and np.all(h["q_ref"] <= HAND.q_max + 1e-12)
+    assert np.all(res.q >= HAND.q_min - np.radians(2)) and np.all(res.q <= HAND.q_max + np.radians(2))
+    assert sup.outcome in ("completed", "grasp failed", "running")
