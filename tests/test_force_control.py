@@ -71,3 +71,19 @@ def test_hybrid_switch_is_bumpless():
     jumps = np.abs(np.diff(taus, axis=0)).max(axis=0)
     total = np.abs(taus[-1] - taus[0])
     assert np.all(jumps[:3] <= 0.1 * total[:3] + 1e-12)   # no step: at most a tenth of the change per ms
+
+
+def test_the_force_control_doc_example_runs():
+    """docs/force-control.md's example runs and prints what it says."""
+    import contextlib
+    import io
+    import pathlib
+    import re
+
+    doc = pathlib.Path(__file__).parents[1] / "docs" / "force-control.md"
+    code = re.search(r"```python\n(.*?)```", doc.read_text(), re.S).group(1)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, str(doc), "exec"), {})
+    lines = out.getvalue().splitlines()
+    assert lines[0].endswith("True") and "-0.5" in lines[1] and lines[2].startswith("completed")
