@@ -14,10 +14,10 @@ import control  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..control.robust import synthesise  # noqa: E402
+from ..control.robust import DiscreteController, synthesise  # noqa: E402
 from ..control.robust.finger_design import (FRICTION_CASES, TUNED_INPUT_DISTURBANCE, TUNED_RAMP,  # noqa: E402
-                                            TUNED_WEIGHTS, design, design_pid, monte_carlo, synthesis_plant,
-                                            tuned_design)
+                                            TUNED_WEIGHTS, design, design_pid, evaluate, monte_carlo,
+                                            synthesis_plant, tuned_design)
 from ..control.robust.hinf import THESIS_WEIGHTS, generalised_plant  # noqa: E402
 from ..linkage.dynamics import FingerDynamics  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
@@ -177,18 +177,28 @@ def run(ctx: ReportContext) -> Section:
     d_tu = tuned_design(dyn=dyn, tables=tables)
     ctx.progress("cdmit: PID")
     d_pid = design_pid(dyn, tables=tables)
-    for d in (d_tu, d_pid):
+    for d in (d_th, d_tu, d_pid):
         m = d.margins
         g = f"γ_opt {d.gamma_opt:.3g}, " if d.gamma_opt is not None else ""
         rows.append(Comparison(f"{d.name}: margins", "—",
                                f"{g}order {d.order}→{d.reduced_order}, GM {m['gain_margin_db']:.1f} dB, "
                                f"PM {m['phase_margin_deg']:.1f}°, |S|max {m['peak_S']:.2f}", agrees=None))
     rows += _metrics_rows(d_tu, "0.2 s, < 5 %, ≤ 5 V (§4.1); −50 % friction: 6 % overshoot (Fig. 4.8)")
+    full = DiscreteController.from_continuous(d_tu.K, d_tu.discrete.Ts, name="cdmit_full")
+    cost = {}
+    for label, ctrl in (("full", full), ("reduced", d_tu.discrete)):
+        cost[label] = evaluate(ctrl, d_tu.ramp_time, tables, references=(0.0215,), frictions=(1.5,),
+                               feedforward=d_tu.feedforward)[(0.0215, 1.5)]
+    rows.append(Comparison(f"cost of the reduction {d_tu.order}→{d_tu.reduced_order} states (2.15 cm, friction ×1.5): "
+                           "overshoot / settling, full vs reduced", "—",
+                           f"{cost['full'].overshoot:.2f} % / {cost['full'].settling_time:.3f} s vs "
+                           f"{cost['reduced'].overshoot:.2f} % / {cost['reduced'].settling_time:.3f} s", agrees=None))
     rows += _metrics_rows(d_pid, "PID: 12 % overshoot, exceeds 5 V (Figs 4.6–4.7)")
     text.append(f"Weight sets: thesis — {THESIS_WEIGHTS.describe()}; limbsim — {TUNED_WEIGHTS.describe()}, with an "
                 f"input-disturbance channel of weight {TUNED_INPUT_DISTURBANCE:g} V, a {TUNED_RAMP:g} s quintic "
                 "reference prefilter and the nominal model's feedforward voltage along it. Bang-bang at the full 5 V (3.5 V past the dead zone) needs 0.18–0.23 s "
-                "to reach 1.7–2.15 cm with friction ±50 %, so a 0.3 s settling leaves almost no room for a linear loop.")
+                "to reach 1.7–2.15 cm with friction ±50 %, so a 0.3 s settling leaves little room: the limbsim design "
+                "lets the driver saturate briefly.")
 
     # --- figures: S and T, steps, friction, disturbance ----------------------------------
     ctx.progress("cdmit: figures")
@@ -243,6 +253,13 @@ def run(ctx: ReportContext) -> Section:
     for d in (d_tu, d_pid):
         rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=8.0, ramp_time=d.ramp_time, disturbance=0.01,
                                             noise=0.004, feedforward=d.feedforward), tables=tables)
+        late = rd.t > 1.0
+        rms = float(np.sqrt(np.mean((rd.y[0, late] - 0.017) ** 2)))
+        on_stop = float(np.mean(rd.x[0, late] >= tables.x[-1] - 1e-9) * 100)
+        rows.append(Comparison(f"{d.name}: 1 cm / 1 rad/s disturbance + ±4 mm noise, t > 1 s: RMS error, "
+                               "peak demanded |u|, time on the end stop", "attenuated, within 5 V (Figs 4.9–4.10)",
+                               f"{rms * 1e3:.2f} mm, {np.max(np.abs(rd.u_cmd[0])):.1f} V, {on_stop:.0f} %",
+                               agrees=None))
         axes[1].plot(rd.t, rd.y[0] * 100, lw=0.7, label=f"{d.name}, peak |u| {np.max(np.abs(rd.u[0])):.1f} V")
     axes[1].set_title("1 cm, 1 rad/s disturbance + ±4 mm noise (Figs 4.9–4.10)")
     axes[1].legend(fontsize=7)
