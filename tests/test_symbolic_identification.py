@@ -7,7 +7,7 @@ import pytest
 
 import limbsim
 from limbsim.dynamics.base_parameters import (
-    base_parameters, parameter_names, regressor, stacked_regressor, standard_parameters,
+    base_parameters, khalil_rule_count, parameter_names, regressor, stacked_regressor, standard_parameters,
 )
 from limbsim.dynamics.identification import (
     FourierExcitation, optimise_excitation, physically_consistent_estimate, predict, relative_rms_error,
@@ -43,6 +43,12 @@ def test_base_parameter_count_is_the_rank_of_the_stacked_regressor(robot_and_bas
     s = np.linalg.svd(W / np.linalg.norm(W, axis=0), compute_uv=False)
     assert base.rank == int(np.sum(s > 1e-8 * s[0]))
     assert len(base.combinations()) == base.rank
+
+
+def test_base_parameter_count_follows_khalils_rules(robot_and_base):
+    """The count from the geometry alone (grouping rules) equals the numerical one."""
+    robot, base = robot_and_base
+    assert khalil_rule_count(robot) == base.rank
 
 
 def test_base_parameters_give_the_same_torques(robot_and_base):

@@ -33,6 +33,7 @@ __all__ = [
     "stacked_regressor",
     "BaseParameters",
     "base_parameters",
+    "khalil_rule_count",
 ]
 
 #: Standard parameters per joint (the order of the parameter vector; seed 000 §1.5.3).
@@ -270,3 +271,50 @@ def _greedy_independent(W: np.ndarray, order: list[int], tolerance: float) -> li
             basis = np.column_stack([basis, residual / size])
             kept.append(c)
     return sorted(kept)
+
+
+def khalil_rule_count(robot) -> int | None:
+    """Number of base parameters by Khalil's grouping rules for revolute trees (no friction).
+
+    The rules (Khalil & Dombre 2002, §14.4) used here:
+
+    - every revolute link keeps XXR, XY, XZ, YZ, ZZR, MXR, MY and IA (YY, MZ, M
+      are grouped into it and into its antecedent): 8 parameters;
+    - a joint whose axis is fixed in space (its moving ancestors are all on the
+      same axis line direction, i.e. the chain so far rotates about parallel
+      axes starting at the base) keeps only ZZR, MXR, MY and IA, and the first of
+      them loses IA (grouped into ZZR1); its MXR, MY also vanish when the axes are
+      parallel to gravity;
+    - a joint perpendicular to a first joint fixed in space loses IA (grouped into ZZR).
+
+    Returns None when the robot has a prismatic joint (rules not implemented).
+    The count is checked against the numerical rank in the tests; it is an
+    independent derivation from the geometry, not from the regressor.
+    """
+    if any(f.joint_type != "revolute" for f in robot.description.joints):
+        return None
+    model = robot.model
+    gravity = np.asarray(robot.description.gravity, float)
+    world_axis = {}
+    count = 0
+    pin.forwardKinematics(model, robot.data, np.zeros(robot.n))
+    for jid in range(1, model.njoints):
+        axis = robot.data.oMi[jid].rotation[:, 2]
+        world_axis[jid] = axis
+        parent = model.parents[jid]
+        chain = []  # moving ancestors, nearest first
+        p = parent
+        while p != 0:
+            chain.append(p)
+            p = model.parents[p]
+        parallel = lambda a, b: abs(abs(a @ b) - 1) < 1e-9  # noqa: E731
+        # Axes constant in the planar sense: this axis and every ancestor's parallel to the first.
+        fixed_group = all(parallel(world_axis[a], axis) for a in chain)
+        if fixed_group:
+            vertical = np.linalg.norm(gravity) > 0 and parallel(axis, gravity / np.linalg.norm(gravity))
+            count += (1 if not chain else 2) + (0 if vertical else 2)  # ZZR (+IA) (+MXR, MY)
+        elif len(chain) == 1 and abs(world_axis[chain[0]] @ axis) < 1e-9:
+            count += 7
+        else:
+            count += 8
+    return count

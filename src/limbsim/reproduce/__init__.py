@@ -14,6 +14,7 @@ __all__ = ["SECTIONS", "Comparison", "ReportContext", "Section", "write_report"]
 
 SECTIONS: dict[str, str] = {
     "geometric": "limbsim.reproduce.geometric:run",
+    "symbolic": "limbsim.reproduce.symbolic:run",
     "position_control": "limbsim.reproduce.position_control:run",
     "emg": "limbsim.reproduce.emg:run",
     "cdmit": "limbsim.reproduce.cdmit:run",
