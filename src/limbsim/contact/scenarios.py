@@ -157,7 +157,8 @@ def _per_joint(robot, gains: dict, key: str) -> np.ndarray:
 def _finish(name, run_sim, recorder, meta) -> ForceRun:
     diverged = ""
     try:
-        result = run_sim()
+        with np.errstate(over="ignore", invalid="ignore"):   # a diverging run overflows before it is caught
+            result = run_sim()
     except SimulationDiverged as exc:
         result, diverged = exc.result, str(exc)
     rows = recorder.rows[:len(result.t)]

@@ -71,6 +71,13 @@ def run(ctx: ReportContext) -> Section:
     comps.append(Comparison("(a) largest joint drift of the index during force control [°]",
                             "\"the finger may take undesired postures\" (§2.2.3)", fmt(drift), None,
                             "Jᵀf cannot hold the null space of a three-joint planar finger pressing with a 2-D force"))
+    for rate in (1000.0, 2000.0):
+        slow = run_explicit(hand, duration=0.1, control_rate=rate)
+        tail = np.linalg.norm(slow.force_true[-20:, 0], axis=1)
+        outcome = (f"diverged at t = {slow.result.t[-1]:.3g} s" if slow.diverged
+                   else f"|f| between {fmt(tail.min())} and {fmt(tail.max())} N at the end")
+        comps.append(Comparison(f"(a) the same loop sampled at {rate:g} Hz", "continuous (Simulink)", outcome, None,
+                                "index DIP: 1.5 g on a 5 kN/m pad; K_v = 1 N·s/m sampled"))
     plot_run(a, ctx.out_dir / "force_a_explicit.png", "(a) explicit P force control, index tip, 1 N (cf. Fig. 3.3)")
     section.figures.append(("force_a_explicit.png", "(a) Explicit proportional force control of the index tip "
                             "against a plane, 1 N, force from the contact model (cf. Fig. 3.3)."))
