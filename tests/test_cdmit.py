@@ -202,3 +202,19 @@ def test_cli_kinematics_and_bad_weights(tmp_path):
     assert res.exit_code == 0 and "22.615" in res.output
     res = runner.invoke(app, ["finger", "design", "--weights", str(tmp_path / "missing.toml")])
     assert res.exit_code == 2 and "no such weights file" in " ".join(res.output.split())
+
+
+def test_reproduce_section_quick(tmp_path):
+    from limbsim.reproduce.cdmit import run
+    from limbsim.reproduce.report import ReportContext
+
+    section = run(ReportContext(out_dir=tmp_path, quick=True))
+    assert not section.error
+    rows = {c.quantity: c for c in section.comparisons}
+    erratum7 = next(c for q, c in rows.items() if q.startswith("closed-loop poles of eq 4.1.5"))
+    assert erratum7.agrees is False and "+0.175" in erratum7.limbsim
+    tuned = [c for q, c in rows.items() if q.startswith("H∞, limbsim weights") and "friction ×" in q
+             and "settling" in q]
+    assert len(tuned) == 6 and all(c.agrees for c in tuned)
+    for name, _ in section.figures:
+        assert (tmp_path / name).stat().st_size > 10_000

@@ -157,7 +157,9 @@ def generalised_plant(G, weights: Weights, input_disturbance: float | None = Non
     G = control.ss(G)
     WS, WU, WT = (control.ss(w) for w in weights.tf())
     if input_disturbance is None:
-        return control.augw(G, WS, WU, WT)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)  # augw uses python-control's deprecated connect()
+            return control.augw(G, WS, WU, WT)
     if not (math.isfinite(input_disturbance) and input_disturbance > 0):
         raise ValueError(f"input_disturbance must be a positive weight, got {input_disturbance!r}")
     wd = float(input_disturbance)
@@ -223,9 +225,7 @@ def synthesise(G: control.StateSpace, weights: Weights = THESIS_WEIGHTS, margin:
     if not (math.isfinite(margin) and margin > 0):
         raise ValueError(f"margin must be a positive number, got {margin!r}")
     G = control.ss(G)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)  # augw uses python-control's deprecated connect()
-        P = generalised_plant(G, weights, input_disturbance)
+    P = generalised_plant(G, weights, input_disturbance)
     try:
         _, _, gamma_opt, _ = control.hinfsyn(P, 1, 1)
     except Exception as exc:  # slycot raises its own error types
