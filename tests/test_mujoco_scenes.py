@@ -88,3 +88,19 @@ def test_slip_response_rejects_bad_parameters(hand_run):
     scene, _ = hand_run
     with pytest.raises(ValueError, match="step"):
         SlipResponse(scene.controller, range(6), "cylinder", "mount", (0, 1), step=0.5)
+
+
+def test_contact_force_sensor_balances_the_held_weight():
+    """Mid-hold the cylinder is at rest: the forces the hand exerts on it carry its weight (Newton)."""
+    from limbsim.sim.mujoco_sim import ContactForceSensor
+
+    scene = make_scene("hand9_grasp", quick=True)
+    hold = next((s, e) for name, s, e in scene.phases if name == "hold")
+    scene.simulation().run(0.5 * sum(hold))
+    hand = [name for name in scene.robot.joint_names] + ["mount"]
+    reading = ContactForceSensor(scene.plant, [hand], target="cylinder")()
+    mass = scene.plant.model.body("cylinder").mass[0]
+    assert reading.in_contact[0]
+    np.testing.assert_allclose(reading.force[0], [0.0, 0.0, mass * 9.81], atol=0.02 * mass * 9.81)  # pushes it up
+    fingertips = ContactForceSensor(scene.plant, ["middle_dip", "index_dip", "thumb_ip"], target="cylinder")()
+    assert np.all(fingertips.normal_force[:2] > 0) and fingertips.normal_force[2] == 0  # thumb away

@@ -32,7 +32,7 @@ from .result import SimulationResult
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record", "pinocchio_zoh_trajectory",
+__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record", "ContactForceSensor", "pinocchio_zoh_trajectory",
            "trajectory_agreement", "inverse_dynamics_agreement"]
 
 #: Constraints switched off for the engine-consistency checks: no contacts, no joint
@@ -150,6 +150,63 @@ class MujocoPlant:
         return self.data.qfrc_inverse[self.dof_index].copy()
 
 
+class ContactForceSensor:
+    """Contact forces on chosen robot bodies, as the force controllers and the grasp supervisor read them.
+
+    A callable ``(t, q, q̇) -> ForceReading`` (:data:`limbsim.control.force.Sensor`)
+    over MuJoCo's contacts at the plant's current state: for each entry of
+    `bodies`, the sum of the forces its geoms exert on the environment
+    (``mj_contactForce``, world axes) and the mean contact normal, pointing from
+    the environment toward the robot.
+
+    Parameters
+    ----------
+    plant : MujocoPlant
+    bodies : sequence of str or sequence of sequence of str
+        One body name (or a group of body names) per reading row, e.g. the distal
+        phalanges ``["middle_dip", "index_dip", "thumb_ip"]``.
+    target : str, optional
+        Count only contacts with this body (the grasped object); default any body
+        that is not in `bodies`.
+    """
+
+    def __init__(self, plant: MujocoPlant, bodies, target: str | None = None):
+        model = plant.model
+        self.plant = plant
+        try:
+            groups = [[name] if isinstance(name, str) else list(name) for name in bodies]
+            self._groups = [{model.body(name).id for name in group} for group in groups]
+            self._target = None if target is None else model.body(target).id
+        except KeyError as exc:
+            raise ValueError(f"bodies/target: no body {exc} in the model") from None
+        self._owner = {b: k for k, group in enumerate(self._groups) for b in group}
+        self._wrench = np.zeros(6)
+
+    def __call__(self, t: float = 0.0, q=None, qd=None) -> "ForceReading":
+        from ..contact.reading import ForceReading
+
+        model, data = self.plant.model, self.plant.data
+        k = len(self._groups)
+        force, normal = np.zeros((k, 3)), np.zeros((k, 3))
+        touching = np.zeros(k, bool)
+        for i in range(data.ncon):
+            contact = data.contact[i]
+            b1, b2 = model.geom_bodyid[contact.geom1], model.geom_bodyid[contact.geom2]
+            for mine, other, sign in ((b1, b2, 1.0), (b2, b1, -1.0)):
+                row = self._owner.get(mine)
+                if row is None or other in self._owner or (self._target is not None and other != self._target):
+                    continue
+                mujoco.mj_contactForce(model, data, i, self._wrench)
+                frame = contact.frame.reshape(3, 3)  # rows: normal (geom1 → geom2), two tangents
+                # The contact force acts on geom2 from geom1 along +normal.
+                force[row] += sign * (frame.T @ self._wrench[:3])
+                normal[row] -= sign * frame[0]
+                touching[row] = True
+        lengths = np.linalg.norm(normal, axis=1)
+        normal[touching] /= lengths[touching, None]
+        return ForceReading(force, normal, touching)
+
+
 @dataclass
 class Record:
     """What a co-simulation recorded, one row per control tick.
@@ -214,8 +271,10 @@ class CoSimulation:
     plant : MujocoPlant
     controller : limbsim.control.base.Controller
         Any joint-space controller (computed torque, PID, PD + gravity).
-    reference : callable(t) -> Reference
-        The joint reference, e.g. ``Trajectory.evaluate``.
+    reference : callable(t) -> Reference, or None
+        The joint reference, e.g. ``Trajectory.evaluate``; None for a controller
+        that makes its own set-points (the grasp supervisor): the record's
+        references are then NaN.
     control_period : float
         [s]; rounded to a whole number of physics steps (>= 1).
     mount_reference : callable(t) -> (k,) ndarray, optional
@@ -241,7 +300,7 @@ class CoSimulation:
     ((201, 9), True)
     """
 
-    def __init__(self, plant: MujocoPlant, controller: Controller, reference: Callable[[float], Reference],
+    def __init__(self, plant: MujocoPlant, controller: Controller, reference: Callable[[float], Reference] | None,
                  control_period: float, mount_reference: Callable[[float], np.ndarray] | None = None,
                  watch: Sequence[str] = (), supervisor=None):
         if controller.n != plant.robot.n:
@@ -297,11 +356,14 @@ class CoSimulation:
             if self.supervisor is not None:
                 self.supervisor(t, plant)
             q, qd = plant.state()
-            ref = self.reference(t)
+            ref = None if self.reference is None else self.reference(t)
             tau = self.controller.torque(t, q, qd, ref)
             t_rec[k] = t
             rec["q"][k], rec["qd"][k], rec["tau"][k] = q, qd, tau
-            rec["q_ref"][k], rec["qd_ref"][k], rec["qdd_ref"][k] = ref.q, ref.qd, ref.qdd
+            if ref is None:
+                rec["q_ref"][k] = rec["qd_ref"][k] = rec["qdd_ref"][k] = np.nan
+            else:
+                rec["q_ref"][k], rec["qd_ref"][k], rec["qdd_ref"][k] = ref.q, ref.qd, ref.qdd
             qpos[k] = data.qpos
             touch[k] = plant.touch()
             for name, bid in self._watch.items():
