@@ -14,7 +14,7 @@ from .program import Program, closed_form
 __all__ = ["trig_shorthand", "latex_program", "CLOSED_FORM_LIMIT"]
 
 #: Programs with more assignments than this are printed as programs, not closed forms.
-CLOSED_FORM_LIMIT = 400
+CLOSED_FORM_LIMIT = 150
 
 
 def _angle_indices(arg: sp.Expr) -> str | None:
