@@ -68,6 +68,9 @@ def run(ctx: ReportContext) -> Section:
                             "error with peaks, no value printed (Fig. 3.3)", fmt(final_error), None,
                             f"P law eq 2.10 with K_fp = 1, K_v = 1 at {a.meta['control_rate']:g} Hz; "
                             f"mean |f| over the second half {fmt(f_true[settled].mean())} N"))
+    comps.append(Comparison("(a) peak |f| at the impact [N]", "peaks \"because the control is only proportional\" "
+                            "(§3.2.1)", fmt(f_true.max()), None,
+                            f"settles within {fmt(a.t[np.flatnonzero(np.abs(f_true - 1.0) > 0.02).max(initial=0)])} s"))
     comps.append(Comparison("(a) largest joint drift of the index during force control [°]",
                             "\"the finger may take undesired postures\" (§2.2.3)", fmt(drift), None,
                             "Jᵀf cannot hold the null space of a three-joint planar finger pressing with a 2-D force"))
