@@ -5,7 +5,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import limbsim
-from limbsim.contact import ContactModel, finger_points
+from limbsim.contact import ContactModel, ForceReading, finger_points
 from limbsim.contact.scenarios import grasp_object
 from limbsim.control.supervisor import GRIP_FORCE_PRESETS, GraspPlan, GraspSupervisor
 from limbsim.control.trajectory import hold
@@ -54,3 +54,26 @@ def test_supervisor_never_pushes_before_contact_and_stays_in_range(kind, size, d
     assert np.all(h["q_ref"] >= HAND.q_min - 1e-12) and np.all(h["q_ref"] <= HAND.q_max + 1e-12)
     assert np.all(res.q >= HAND.q_min - np.radians(2)) and np.all(res.q <= HAND.q_max + np.radians(2))
     assert sup.outcome in ("completed", "grasp failed", "running")
+
+
+def _echo_sensor(tangential_fraction, plan):
+    """Every tip touches a surface with normal +y at plan.force, with a tangential force of the given fraction of μ f_n."""
+    k = len(plan.fingers)
+    normal = np.tile([0.0, 1.0, 0.0], (k, 1))
+    tangential = np.tile([0.0, 0.0, tangential_fraction * plan.friction * plan.force], (k, 1))
+    force = -plan.force * normal - tangential     # what the tips exert on the surface
+    return lambda t, q, qd: ForceReading(force, normal, np.ones(k, bool))
+
+
+@pytest.mark.parametrize("fraction, raised", [(0.95, True), (0.5, False)])
+def test_slip_response_raises_the_grip_force_near_the_friction_cone(fraction, raised):
+    plan = GraspPlan(**FAST)
+    sup = GraspSupervisor(HAND, _echo_sensor(fraction, plan), plan)
+    q = HAND.q_zero
+    for t in np.arange(0.0, 1.0, 1e-3):
+        sup.torque(t, q, q, None)
+        if sup.phase == "holding" and t > sup.phase_times()["holding"] + 0.05:
+            break
+    assert sup.phase == "holding"
+    assert np.all(sup._target > plan.force) == raised
+    assert np.all(sup._target <= plan.force_max)
