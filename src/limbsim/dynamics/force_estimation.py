@@ -38,7 +38,8 @@ import numpy as np
 from .._checks import as_array
 from .rigid_body import PointForce
 
-__all__ = ["jacobian_transpose_torque", "stacked_jacobian", "ForceEstimate", "estimate_forces", "finger_joints"]
+__all__ = ["jacobian_transpose_torque", "stacked_jacobian", "ForceEstimate", "estimate_forces", "estimation_map",
+           "finger_joints"]
 
 
 def jacobian_transpose_torque(robot, q, forces: Sequence[PointForce]) -> np.ndarray:
@@ -178,3 +179,32 @@ def estimate_forces(robot, q, tau, points: Sequence[tuple[str, Sequence[float]]]
     residual = t - U[:, :rank] @ coeff
     reliable = bool(rank > 0 and s[rank - 1] >= reliable_ratio * s[0])
     return ForceEstimate(force.reshape(len(points), 3), s, Vt[rank:], residual, reliable)
+
+
+def estimation_map(robot, q, frame: str, point=(0.0, 0.0, 0.0), joints=None, damping: float = 1e-3,
+                   rank_tolerance: float = 1e-8) -> np.ndarray:
+    """The matrix M with ``F̂ = M F`` when τ = Jᵀ F is estimated back (one point); (3, 3).
+
+    ``M = V diag(σ²/(σ²+λ²)) Vᵀ`` over the observable directions: the identity
+    for an invertible, well-conditioned Jᵀ without damping, a projection that
+    drops f_x for the planar fingers. An estimator that reads the torque it
+    commands (seed 000 §2.2.3, Fig. 2.10) sees exactly ``M F``.
+
+    Examples
+    --------
+    >>> import numpy as np, limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> M = estimation_map(hand, np.radians([30, 40, 20, 0, 0, 0, 0, 0, 0]), "middle_tip", damping=0.0)
+    >>> np.diag(M).round(9).tolist()
+    [0.0, 1.0, 1.0]
+    """
+    q = robot._vector(q, "q")
+    point = as_array(point, (3,), "point")
+    if joints is None:
+        joints = finger_joints(robot, q, frame, point)
+    A = robot.point_jacobian(q, frame, point)[:, np.asarray(joints, int)].T
+    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    scale = max(float(s[0]) if s.size else 0.0, 1e-3)
+    rank = int(np.sum(s > rank_tolerance * scale))
+    V = Vt[:rank].T
+    return V @ np.diag(s[:rank] ** 2 / (s[:rank] ** 2 + damping ** 2)) @ V.T
