@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
@@ -14,7 +13,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from limbsim.control.robust import DiscreteController, synthesise
-from limbsim.control.robust.finger_design import TUNED_INPUT_DISTURBANCE, TUNED_WEIGHTS, design, monte_carlo, tuned_design
+from limbsim.control.robust.finger_design import monte_carlo, tuned_design
 from limbsim.control.robust.hinf import THESIS_WEIGHTS, load_weights
 from limbsim.linkage.dynamics import FingerDynamics
 from limbsim.linkage.kinematics import Linkage, LoopClosureError
@@ -26,6 +25,12 @@ from limbsim.reproduce.cdmit import c_matches_python
 @pytest.fixture(scope="module")
 def linkage():
     return Linkage()
+
+
+@pytest.fixture(scope="module")
+def tuned():
+    """limbsim's design, evaluated on the nonlinear finger once for the module."""
+    return tuned_design()
 
 
 @pytest.fixture(scope="module")
@@ -145,17 +150,17 @@ def test_thesis_weights_force_gamma_at_least_ten_and_erratum_7():
     assert np.max(poles.real) > 0.1   # the printed controller destabilises the printed plant
 
 
-def test_tuned_design_meets_the_thesis_targets_on_the_nonlinear_finger():
+def test_tuned_design_meets_the_thesis_targets_on_the_nonlinear_finger(tuned):
     # overshoot < 5 %, 2 % settling <= 0.3 s for 1.7 and 2.15 cm with friction -50 %, 0, +50 %;
     # the motor sees at most 5 V (saturation); the demanded voltage is reported, not asserted
-    d = tuned_design()
+    d = tuned
     assert len(d.metrics) == 6
     for m in d.metrics.values():
         assert m.overshoot < 5.0 and m.settling_time <= 0.3 and m.final_error < 0.02 * 0.017
 
 
-def test_tuned_design_specifications():
-    d = tuned_design(evaluate_nonlinear=False)
+def test_tuned_design_specifications(tuned):
+    d = tuned
     assert d.gamma_opt < 10
     assert d.margins["stable"]
     assert d.margins["phase_margin_deg"] > 40 and d.margins["gain_margin_db"] > 6
@@ -170,8 +175,8 @@ def test_tuned_design_specifications():
 
 
 @pytest.mark.skipif(shutil.which("cc") is None, reason="no system C compiler")
-def test_exported_c_controller_reproduces_python():
-    d = design(TUNED_WEIGHTS, input_disturbance=TUNED_INPUT_DISTURBANCE, evaluate_nonlinear=False)
+def test_exported_c_controller_reproduces_python(tuned):
+    d = tuned
     errors = np.random.default_rng(7).normal(0.0, 0.005, 400)
     with tempfile.TemporaryDirectory() as tmp:
         assert c_matches_python(d.discrete, errors, Path(tmp)) <= 1e-9

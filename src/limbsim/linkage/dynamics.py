@@ -18,7 +18,6 @@ pinion of Fig. 3.4: F = τ/r_p, ω = ẋ2/r_p) less the friction at the slider. 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np

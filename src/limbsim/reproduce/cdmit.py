@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import subprocess
 import tempfile
@@ -20,6 +21,7 @@ from ..control.robust.finger_design import (FRICTION_CASES, TUNED_INPUT_DISTURBA
                                             synthesis_plant, tuned_design)
 from ..control.robust.hinf import THESIS_WEIGHTS, generalised_plant  # noqa: E402
 from ..linkage.dynamics import FingerDynamics  # noqa: E402
+from ..linkage.kinematics import LinkagePose  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
                                  thesis_plant_from_359)
 from ..linkage.simulate import Draws, FingerTables, SimConfig, simulate  # noqa: E402
@@ -91,8 +93,9 @@ def run(ctx: ReportContext) -> Section:
                         / np.abs(lk.solve(x).k).max()) for x in xs[::30])
     rows.append(Comparison("influence coefficients k1..k6 vs central differences (max relative error)",
                            "eqs 3.2.15–3.2.42 (symbolic)", f"{fd_err:.1e}", agrees=fd_err < 1e-6))
+    printed = LinkagePose(0.0, np.array([p.theta0[j] for j in range(3, 9)]), poses[0].k, poses[0].dk)
     text.append(f"The Table 5.4 pose is solved again from x2 = 0 (largest loop residual of the printed angles: "
-                f"{np.abs(lk.residuals(type(poses[0])(0.0, np.array([p.theta0[j] for j in range(3, 9)]), poses[0].k, poses[0].dk))).max():.1e} m; "
+                f"{np.abs(lk.residuals(printed)).max():.1e} m; "
                 f"of the solved pose: {res0:.1e} m). At rest all six influence coefficients are equal "
                 f"({poses[0].k[0]:.2f} rad/m): the whole finger first turns as one body.")
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
@@ -131,7 +134,7 @@ def run(ctx: ReportContext) -> Section:
     rows.append(Comparison("x2 coefficient (gravity stiffness)/k_f [V/m]", f"{THESIS_359['c0']} (eq 3.5.9)",
                            ", ".join(fmt(v["dg"]) for v in vf), agrees=False,
                            note="0 with gravity normal to the finger's plane (the data file's default)"))
-    vert = FingerDynamics(p.__class__(**{**p.__dict__, "gravity": np.array([0.0, -9.81])}))
+    vert = FingerDynamics(dataclasses.replace(p, gravity=np.array([0.0, -9.81])))
     rows.append(Comparison("voltage holding the extended finger against in-plane gravity (g = −9.81 j0) [V]",
                            "not discussed", f"{vert.rest_voltage(0.0):.2f}", agrees=None,
                            note="with the ±1.5 V dead zone this uses the whole 5 V: why the default plane is horizontal"))
@@ -166,7 +169,7 @@ def run(ctx: ReportContext) -> Section:
     rows.append(Comparison("γ_opt / γ used, thesis weights on our plant", "≤ 1",
                            f"{d_th.gamma_opt:.3f} / {d_th.gamma:.3f}", agrees=False))
     rows.append(Comparison("fastest controller pole at γ_opt (hinfsyn) vs at 1.05 γ_opt (sb10fd) [rad/s]", "—",
-                           f"{raw_fast:.2e} vs {d_th.K.nstates and np.max(np.abs(control.poles(d_th.K))):.3g}",
+                           f"{raw_fast:.2e} vs {np.max(np.abs(control.poles(d_th.K))):.3g}",
                            agrees=None, note="the near-optimal artefact pole, removed by designing slightly sub-optimal"))
     rows.append(Comparison("controller order before / after balanced truncation", "6 (eq 4.1.5)",
                            f"{d_th.order} / {d_th.reduced_order} (error {d_th.reduction_error:.1e})", agrees=None))
@@ -251,7 +254,8 @@ def run(ctx: ReportContext) -> Section:
     axes[0].set_title("friction ±50 % (Fig. 4.8), limbsim H∞")
     axes[0].legend(fontsize=7)
     for d in (d_tu, d_pid):
-        rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=8.0, ramp_time=d.ramp_time, disturbance=0.01,
+        rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=3.0 if ctx.quick else 8.0, ramp_time=d.ramp_time,
+                                            disturbance=0.01,
                                             noise=0.004, feedforward=d.feedforward), tables=tables)
         late = rd.t > 1.0
         rms = float(np.sqrt(np.mean((rd.y[0, late] - 0.017) ** 2)))

@@ -16,7 +16,7 @@ import numpy as np
 from ...linkage.dynamics import FingerDynamics
 from ...linkage.linearise import linearise
 from ...linkage.simulate import Draws, FingerTables, SimConfig, simulate
-from .analysis import StepMetrics, loop_report, step_metrics
+from .analysis import loop_report, step_metrics
 from .discrete import DiscreteController
 from .hinf import THESIS_WEIGHTS, Weights, reduce_controller, synthesise
 from .pid import tune_pid

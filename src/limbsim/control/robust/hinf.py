@@ -261,9 +261,10 @@ def reduce_controller(K: control.StateSpace, order: int) -> tuple[control.StateS
     if np.any(np.linalg.eigvals(K.A).real >= 0):
         raise ValueError("reduce_controller: K has poles in the closed right half-plane; balanced truncation "
                          "needs a stable controller")
-    Kr = K if order == K.nstates else control.balred(K, order, method="truncate")
+    if order == K.nstates:
+        return K, 0.0
+    Kr = control.balred(K, order, method="truncate")
     w = np.logspace(-4, 5, 2000)
     full = np.abs(control.frequency_response(K, w).complex).ravel()
-    red = np.abs(control.frequency_response(Kr, w).complex).ravel()
-    diff = np.abs(control.frequency_response(K - Kr, w).complex).ravel() if order != K.nstates else 0 * full
-    return Kr, float(np.max(diff) / np.max(full)) if red.size else 0.0
+    diff = np.abs(control.frequency_response(K - Kr, w).complex).ravel()
+    return Kr, float(np.max(diff) / np.max(full))

@@ -46,7 +46,7 @@ def tune_pid(G, response_time: float = 0.2, filter_ratio: float = 10.0) -> tuple
     den = np.atleast_1d(np.squeeze(tf.den[0][0]))
     if len(num) != 1 or len(den) != 3:
         raise ValueError(f"G must be b/(s^2 + a1 s + a0); got numerator {num} and denominator {den}")
-    b, (a2, a1, a0) = num[0] / den[0], den / den[0]
+    b, (_, a1, a0) = num[0] / den[0], den / den[0]
     w = 3.0 / response_time
     # s^3 + (a1 + b kd) s^2 + (a0 + b kp) s + b ki = s^3 + 3w s^2 + 3w^2 s + w^3
     kd = (3 * w - a1) / b
