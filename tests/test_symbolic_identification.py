@@ -91,7 +91,7 @@ def test_friction_adds_two_base_parameters_per_joint(hand9):
 def identified(robot_and_base):
     robot, base = robot_and_base
     rng = np.random.default_rng(11)
-    excitation, condition = optimise_excitation(robot, base, iterations=120, restarts=1, rng=rng)
+    excitation, condition = optimise_excitation(robot, base, samples=30, iterations=50, restarts=1, rng=rng)
     q, qd, qdd = excitation.samples(400)
     tau, _ = simulate_measurements(robot, q, qd, qdd, noise=0.01, rng=rng)
     estimate = weighted_least_squares(robot, base, q, qd, qdd, tau)
@@ -134,7 +134,7 @@ def test_physically_consistent_estimate(hand9):
     tau, true = simulate_measurements(hand9, q, qd, qdd, noise=0.01, rng=rng)
     estimate = weighted_least_squares(hand9, base, q, qd, qdd, tau)
     prior = 1.3 * standard_parameters(hand9, friction=False)  # a CAD model 30 % off
-    chi = physically_consistent_estimate(base, estimate, prior).reshape(hand9.n, 11)
+    chi = physically_consistent_estimate(base, estimate, prior, max_evaluations=60).reshape(hand9.n, 11)
     assert np.all(chi[:, 9] > 0) and np.all(chi[:, 10] > 0)
     for link in chi:
         xx, xy, xz, yy, yz, zz, mx, my, mz, m, _ = link

@@ -292,7 +292,7 @@ def _to_chi(theta: np.ndarray, n: int, jacobian: bool = False):
 
 
 def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, prior: np.ndarray,
-                                   prior_weight: float = 1e-2) -> np.ndarray:
+                                   prior_weight: float = 1e-2, max_evaluations: int = 500) -> np.ndarray:
     """Standard parameters (n·11,) whose base parameters fit `estimate` and are physically consistent.
 
     Minimises ``‖C⁻¹ᐟ²(K χ(θ) − χ̂_b)‖² + λ ‖θ − θ_prior‖²`` over log-Cholesky
@@ -309,6 +309,8 @@ def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, pri
         (CAD values); it must itself be physically consistent.
     prior_weight : float
         λ, relative to the whitened fit (whose residuals are of order 1).
+    max_evaluations : int
+        Iteration budget of the trust-region solver.
 
     Returns
     -------
@@ -331,5 +333,5 @@ def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, pri
         _, dchi = _to_chi(theta, n, jacobian=True)
         return np.vstack([whiten @ K @ dchi, root * np.eye(theta.size)])
 
-    res = scipy.optimize.least_squares(residual, theta0, jac=jacobian, method="trf", max_nfev=500)
+    res = scipy.optimize.least_squares(residual, theta0, jac=jacobian, method="trf", max_nfev=max_evaluations)
     return _to_chi(res.x, n)
