@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+from scipy.stats import binom
 
 import limbsim
 from limbsim.dynamics.base_parameters import (
@@ -109,9 +110,10 @@ def test_identification_recovers_base_parameters_within_intervals(identified):
     robot, base, _, _, estimate, _ = identified
     truth = base.values(standard_parameters(robot, friction=False))
     lo, hi = estimate.interval(0.95)
-    inside = np.mean((truth >= lo) & (truth <= hi))
-    # 95 % intervals: about one parameter in twenty falls outside by chance.
-    assert inside >= 0.9
+    outside = int(np.sum((truth < lo) | (truth > hi)))
+    # 95 % intervals: about one parameter in twenty falls outside by chance; more than the
+    # binomial 99.9 % quantile of that count means the intervals are too narrow.
+    assert outside <= binom.ppf(0.999, base.rank, 0.05)
     # The errors are consistent with the stated uncertainty (normalised errors of unit variance).
     z = (estimate.values - truth) / estimate.std
     assert 0.4 < np.mean(z ** 2) < 2.5
