@@ -22,7 +22,8 @@ Phases (seed 000 §2.2's manipulation steps, Fig. 3.13)::
     ``S = I − n nᵀ`` at each contact (Fig. 2.6). The normal law is eq 2.10 with
     an integral term (eq 2.12): ``f = f_r + K_fp (f_r − f_n) + K_fi ∫(f_r − f_n) − K_v ṡ``.
 ``holding``
-    Keeps the target; the slip response raises it (by ``slip_gain``, up to
+    Entered when every normal force is within ``settle_tolerance`` (5 %) of its
+    target after the rise (a force threshold). Keeps the target; the slip response raises it (by ``slip_gain``, up to
     ``force_max``) whenever a tangential force comes within ``slip_margin`` of
     the friction cone, ``|f_t| > slip_margin · μ f_n``. Lifting a free object
     belongs to the MuJoCo backend; here the objects are fixed.
@@ -87,6 +88,9 @@ class GraspPlan:
         Grasping fails (and the hand withdraws) after this long without contact on every finger [s].
     contact_threshold : float
         Normal force that counts as contact [N].
+    settle_tolerance, settle_timeout : float
+        Gripping becomes holding once every normal force is within this fraction of its target;
+        if that takes longer than ``settle_timeout`` [s] after the rise, the hand releases.
     kfp, kfi, kv : float
         Normal force law gains: proportional [-], integral [1/s], active damping [N·s/m].
     friction : float
@@ -115,12 +119,15 @@ class GraspPlan:
     slip_gain: float = 1.2
     force_max: float = GRIP_FORCE_PRESETS["firm"]
     slip_cooldown: float = 0.1
+    settle_tolerance: float = 0.05
+    settle_timeout: float = 0.5
 
     def __post_init__(self):
         if self.grip not in GRIP_FINGERS:
             raise ValueError(f"grip must be one of {sorted(GRIP_FINGERS)}, got {self.grip!r}")
         for name in ("force", "approach_time", "close_time", "rise_time", "hold_time", "release_time",
-                     "withdraw_time", "grasp_timeout", "contact_threshold", "force_max"):
+                     "withdraw_time", "grasp_timeout", "contact_threshold", "force_max", "settle_tolerance",
+                     "settle_timeout"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value}")
@@ -178,7 +185,8 @@ class GraspSupervisor(Controller):
     ----------
     phase : str
     outcome : str
-        ``"running"``, ``"completed"`` or ``"grasp failed"`` (timeout in grasping).
+        ``"running"``, ``"completed"``, ``"grasp failed"`` (timeout in grasping) or
+        ``"grip force not reached"`` (timeout in gripping).
 
     Examples
     --------
@@ -305,7 +313,14 @@ class GraspSupervisor(Controller):
                 self.outcome = "grasp failed"
                 self._start_withdrawal(t, q)
         elif self.phase == "gripping" and elapsed >= plan.rise_time:
-            self._enter("holding", t)
+            # Force threshold: hold once every finger is within settle_tolerance of its target.
+            settled = np.abs(reading.normal_force - self._target) <= plan.settle_tolerance * self._target
+            if settled.all():
+                self._enter("holding", t)
+            elif elapsed >= plan.rise_time + plan.settle_timeout:
+                self.outcome = "grip force not reached"
+                self._enter("releasing", t)
+                self._force_profile = _ramp(t, plan.release_time, self._force_reference(t), np.zeros(len(self.tips)))
         elif self.phase == "holding":
             slipping = np.linalg.norm(reading.tangential_force, axis=1) > plan.slip_margin * plan.friction * reading.normal_force
             slipping &= touching
