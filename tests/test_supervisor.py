@@ -53,7 +53,7 @@ def test_supervisor_never_pushes_before_contact_and_stays_in_range(kind, size, d
     assert not np.any(commanded & ~first_contact)                                  # never before the first touch
     assert np.all(h["q_ref"] >= HAND.q_min - 1e-12) and np.all(h["q_ref"] <= HAND.q_max + 1e-12)
     assert np.all(res.q >= HAND.q_min - np.radians(2)) and np.all(res.q <= HAND.q_max + np.radians(2))
-    assert sup.outcome in ("completed", "grasp failed", "running")
+    assert sup.outcome in ("completed", "grasp failed", "grip force not reached", "running")
 
 
 def _echo_sensor(tangential_fraction, plan):
