@@ -101,7 +101,9 @@ def run(ctx: ReportContext) -> Section:
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     a1.plot(tips[:, 0] * 1e3, tips[:, 1] * 1e3)
     for q in poses[::75] + [poses[-1]]:
-        pts = np.array([lk.point(n, q)[0] for n in ("slider", "P", "PIP", "DIP", "tip")]) * 1e3
+        # slider pin → joint 3–4 → MCP pivot (origin) → PIP → DIP → fingertip
+        pts = np.array([lk.point("slider", q)[0], lk.point("P", q)[0], np.zeros(2),
+                        *(lk.point(n, q)[0] for n in ("PIP", "DIP", "tip"))]) * 1e3
         a1.plot(pts[:, 0], pts[:, 1], "o-", lw=0.8, ms=3, color="grey")
     a1.set_aspect("equal")
     a1.set_xlabel("x [mm]")
