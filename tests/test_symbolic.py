@@ -11,6 +11,8 @@ import shutil
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import limbsim
 from limbsim.dynamics.base_parameters import standard_parameters
@@ -170,3 +172,32 @@ def test_cse_keeps_the_program_exact(hand9):
 def test_bad_geometry_option_names_it(hand9):
     with pytest.raises(ValueError, match="geometry"):
         SymbolicModel(hand9.description, geometry="exact")
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_generated_dynamics_are_linear_in_any_parameters(hand9_programs, seed):
+    """For arbitrary (even unphysical) parameters, Γ equals Pinocchio's regressor times them.
+
+    The robot's own parameters leave many symbols at zero (products of inertia, MY, MZ);
+    random ones exercise every term of the generated model.
+    """
+    from limbsim.dynamics.base_parameters import regressor
+
+    robot, f_id = hand9_programs
+    rng = np.random.default_rng(seed)
+    chi = rng.normal(size=13 * robot.n)
+    g = rng.normal(size=3)
+    robot.model.gravity.linear = g
+    try:
+        q, qd, qdd = robot.random_configuration(rng), rng.normal(size=robot.n), rng.normal(size=robot.n)
+        expected = regressor(robot, q, qd, qdd) @ chi
+    finally:
+        robot.model.gravity.linear = robot.description.gravity
+    assert np.allclose(f_id(q, qd, qdd, chi, g), expected, rtol=1e-10, atol=1e-10)
+
+
+@pytest.fixture(scope="module")
+def hand9_programs():
+    robot = limbsim.load("hand9")  # its own copy: the test changes the model's gravity
+    return robot, python_function(inverse_dynamics_program(SymbolicModel(robot.description)))
