@@ -19,6 +19,8 @@ def test_symbolic_section_reproduces_eqs_1_24_1_26_and_finds_errata(tmp_path):
     assert rows["hand9 thumb_tip P_y"].agrees is True
     counts = [c for c in section.comparisons if "number of base parameters" in c.quantity]
     assert counts and all(c.agrees is not None for c in counts)
+    for name, _ in section.figures:
+        assert (tmp_path / name).stat().st_size > 0
 
 
 def test_transcription_renumbering():

@@ -10,7 +10,7 @@ import typer
 from rich.progress import Progress
 from rich.table import Table
 
-from ..io import atomic_path, atomic_write_text
+from ..io import atomic_write_text
 from .common import console, fail, load_robot
 from .main import app
 
@@ -132,8 +132,8 @@ def identify(
     r = load_robot(robot)
     from ..dynamics.base_parameters import base_parameters, standard_parameters
     from ..dynamics.identification import (
-        FourierExcitation, optimise_excitation, physically_consistent_estimate, predict, relative_rms_error,
-        simulate_measurements, weighted_least_squares,
+        FourierExcitation, optimise_excitation, physically_consistent_estimate, plot_validation, predict,
+        relative_rms_error, simulate_measurements, weighted_least_squares,
     )
 
     rng = np.random.default_rng(seed)
@@ -175,7 +175,7 @@ def identify(
         rows.append(row + (f",{physical_values[k]:.10g}" if physical else ""))
     atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    _plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
+    plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
                      measured, predicted)
     table = Table(title=f"identification of {r.name}")
     table.add_column("quantity")
@@ -184,29 +184,3 @@ def identify(
         table.add_row(key, f"{value:.4g}" if isinstance(value, float) else str(value))
     console.print(table)
     console.print(f"wrote {out / 'estimate.csv'}, {out / 'summary.json'}, {out / 'validation.png'}")
-
-
-def _plot_validation(path: Path, robot, t, measured, predicted) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cols = 3
-    rows = int(np.ceil(robot.n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.2 * rows), sharex=True, squeeze=False)
-    for k, ax in enumerate(axes.flat):
-        if k >= robot.n:
-            ax.axis("off")
-            continue
-        ax.plot(t, measured[:, k] * 1e3, lw=0.8, color="0.6", label="measured (noisy)")
-        ax.plot(t, predicted[:, k] * 1e3, lw=1.0, color="C0", label="identified model")
-        ax.set_title(robot.joint_names[k], fontsize=9)
-        ax.set_ylabel("Γ [mN·m]", fontsize=8)
-    axes[0, 0].legend(fontsize=7)
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
-    fig.suptitle(f"{robot.name}: validation torques on a fresh excitation")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=90, format="png")
-    plt.close(fig)

@@ -39,6 +39,7 @@ __all__ = [
     "weighted_least_squares",
     "relative_rms_error",
     "predict",
+    "plot_validation",
     "physically_consistent_estimate",
 ]
 
@@ -335,3 +336,43 @@ def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, pri
 
     res = scipy.optimize.least_squares(residual, theta0, jac=jacobian, method="trf", max_nfev=max_evaluations)
     return _to_chi(res.x, n)
+
+
+def plot_validation(path, robot, t, measured, predicted) -> None:
+    """Save a PNG of measured and predicted torques per joint along a validation trajectory.
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG file, written atomically.
+    robot : Robot
+    t : (T,) ndarray
+        Times [s].
+    measured, predicted : (T, n) ndarray
+        Torques [N·m]; plotted in mN·m.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import atomic_path
+
+    cols = 3
+    rows = int(np.ceil(robot.n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.2 * rows), sharex=True, squeeze=False)
+    for k, ax in enumerate(axes.flat):
+        if k >= robot.n:
+            ax.axis("off")
+            continue
+        ax.plot(t, measured[:, k] * 1e3, lw=0.8, color="0.6", label="measured (noisy)")
+        ax.plot(t, predicted[:, k] * 1e3, lw=1.0, color="C0", label="identified model")
+        ax.set_title(robot.joint_names[k], fontsize=9)
+        ax.set_ylabel("Γ [mN·m]", fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(f"{robot.name}: validation torques on a fresh excitation")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
+    plt.close(fig)
