@@ -242,7 +242,7 @@ def run(ctx: ReportContext) -> Section:
         "MY3, IA3. Table 1.2 lists XXR2, XXR3 where the planar finger has ZZ terms (the flexion axes are z in "
         "Khalil–Kleinfinger frames, so XX cannot act), and sets every MX_j to zero although MXR_j = MX_j + "
         "D_{j+1}·(masses beyond) is non-zero for any finger with mass. The thumb is not planar (CMC ⟂ MCP): its "
-        "MCP and IP links keep XX, XY, XZ, YZ (8 and 8 parameters, IA of the MCP grouped into ZZR because its "
+        "MCP and IP links keep XX, XY, XZ, YZ (7 and 8 parameters: IA of the MCP is grouped into ZZR because its "
         "axis is perpendicular to the fixed CMC axis), 18 in all, where the table repeats the planar pattern. "
         "Dropping friction (as the thesis does) removes FV, FS, which are not counted here either; dropping "
         "Coriolis terms changes no parameter, since the same parameters enter the inertia matrix.\n\n"
