@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.optimize
 
-from .base_parameters import BaseParameters, base_parameters, regressor, standard_parameters
+from .base_parameters import BaseParameters, regressor
 
 __all__ = [
     "FourierExcitation",

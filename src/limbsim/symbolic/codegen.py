@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
@@ -114,7 +113,6 @@ def c_source(program: Program) -> str:
               "    for (int k = 0; k < count; ++k) {",
               f"        {program.name}({calls}, out + k * {size});",
               "    }", "}", ""]
-    # Unused inputs are fine in C; silence nothing, the compiler warns only with -Wall.
     return "\n".join(lines)
 
 
