@@ -87,3 +87,20 @@ def test_the_force_control_doc_example_runs():
         exec(compile(code, str(doc), "exec"), {})
     lines = out.getvalue().splitlines()
     assert lines[0].endswith("True") and "-0.5" in lines[1] and lines[2].startswith("completed")
+
+
+def test_cartesian_hybrid_position_loop_never_accelerates_along_the_force_direction():
+    """With the Cartesian selection, the position part's tip acceleration along d = f_r/|f_r| is zero."""
+    ctc = ComputedTorque(HAND, kp=1e4, kv=200.0)
+    f_r = np.array([[0.0, -0.6, 0.8]])
+    fc = ExplicitForceControl(HAND, [("middle_tip", (0, 0, 0))], f_r, measurement="command", compensate_gravity=False)
+    hybrid = HybridForcePosition(ctc, fc, np.zeros(9), cartesian=True)
+    qd = np.full(9, 0.0)
+    ref = Reference(Q + 0.05, np.full(9, 0.3), np.full(9, 2.0))      # a position error in every direction
+    tau = hybrid.torque(0.0, Q, qd, ref)
+    d = f_r[0] / np.linalg.norm(f_r[0])
+    J = HAND.point_jacobian(Q, "middle_tip", (0, 0, 0))
+    position_part = tau - J.T @ d * (d @ fc.last_command[0])
+    qdd = HAND.forward_dynamics(Q, qd, position_part)
+    assert d @ J @ qdd == pytest.approx(0.0, abs=1e-9)
+    assert np.linalg.norm(J @ qdd) > 1.0                           # it does move the tip across d

@@ -224,7 +224,7 @@ def run_estimated(robot, duration: float = 2.0, rise_time: float = 1.0, force: f
 
 def run_hybrid(robot, duration: float = 2.0, switch_time: float = 1.0, rise_time: float = 0.5, force: float = 1.0,
                measurement: str = "command", gains: dict = TABLE_2_4, control_rate: float = 2000.0,
-               progress=None) -> ForceRun:
+               cartesian: bool = False, progress=None) -> ForceRun:
     """Position control to the grasp posture until `switch_time`, then force control (§3.2.3, Table 2.4).
 
     Computed torque (Table 2.4's Kp, Kv) moves the open hand to the Table 2.1
@@ -243,13 +243,13 @@ def run_hybrid(robot, duration: float = 2.0, switch_time: float = 1.0, rise_time
                               law="PI", kfp=[gains[f]["kfp"] for f in FINGERS], kfi=[gains[f]["kfi"] for f in FINGERS],
                               measurement=measurement, sensor=contact.sensor(names) if measurement == "sensor" else None)
     selection = selection_switch(robot.n, range(robot.n), switch_time, 0.02)
-    hybrid = HybridForcePosition(ctc, fc, selection)
+    hybrid = HybridForcePosition(ctc, fc, selection, cartesian=cartesian)
     rec = _Recorder(hybrid, contact, names, _force_belief(fc))
     trajectory = rest_to_rest(np.clip(robot.q_zero, robot.q_min, robot.q_max), goal, switch_time).then(
         hold(goal, duration - switch_time))
-    meta = {"scheme": "hybrid", "law": "CTC then PI (eq 2.12)", "measurement": measurement,
+    meta = {"scheme": "hybrid", "law": "CTC then PI (eq 2.12)", "measurement": measurement, "cartesian": cartesian,
             "control_rate": control_rate, "switch_time": switch_time, "targets": targets.tolist()}
-    return _finish(f"hybrid-{measurement}", lambda: simulate(
+    return _finish(f"hybrid-{measurement}" + ("-cartesian" if cartesian else ""), lambda: simulate(
         robot, rec, trajectory, duration, control_rate=control_rate, step=min(1.0 / control_rate, 2.5e-4),
         external_forces=contact, progress=progress), rec, meta)
 

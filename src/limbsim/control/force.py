@@ -285,6 +285,16 @@ class HybridForcePosition(Controller):
         (the smallest ``1 − S_j`` over the joints that move each point).
     selection : Trajectory or (n,) array_like
         S(t) as from :func:`selection_switch`, or a constant diagonal.
+    cartesian : bool
+        False (default, the thesis's scheme): S selects joints, ``Γ = S Γ_pos +
+        (I − S) Γ_force``; a finger whose joints all switch to force has nothing
+        holding its posture. True: S only schedules the switch (its weight per
+        point g = min over the point's joints of 1 − S_j), and the selection is
+        Cartesian, ``I − d dᵀ`` along the force set-point's direction d at each
+        point: the position loop keeps the posture and the motion across d, its
+        set-point following the point along d in the dynamically consistent
+        direction A⁻¹ J_dᵀ / (J_d A⁻¹ J_dᵀ) (so it never accelerates the point
+        along d), and the force loop adds ``g J_dᵀ (dᵀ f)``.
 
     Examples
     --------
@@ -301,8 +311,9 @@ class HybridForcePosition(Controller):
 
     stateful = True
 
-    def __init__(self, position: ComputedTorque, force: ExplicitForceControl, selection):
+    def __init__(self, position: ComputedTorque, force: ExplicitForceControl, selection, cartesian: bool = False):
         super().__init__(position.n, None)
+        self.cartesian = bool(cartesian)
         if force.n != position.n:
             raise ValueError(f"force has {force.n} joints, position {position.n}")
         self.position, self.force = position, force
@@ -323,7 +334,26 @@ class HybridForcePosition(Controller):
 
     def torque(self, t: float, q: np.ndarray, qd: np.ndarray, reference: Reference) -> np.ndarray:
         S = np.clip(self.selection.evaluate(t).q, 0.0, 1.0)
-        self.force.gate = np.array([np.min(1.0 - S[j]) for j in self._point_joints])
-        tau = S * self.position.torque(t, q, qd, reference) + (1.0 - S) * self.force.torque(t, q, qd, reference)
+        gate = np.array([np.min(1.0 - S[j]) for j in self._point_joints])
+        self.force.gate = gate
         self.last_selection = S
-        return tau
+        if not self.cartesian:
+            return S * self.position.torque(t, q, qd, reference) + (1.0 - S) * self.force.torque(t, q, qd, reference)
+        self.force.torque(t, q, qd, reference)           # advances the force law; its command f is used below
+        model = self.force.model
+        q_ref, qd_ref, qdd_ref = reference.q.copy(), reference.qd.copy(), reference.qdd.copy()
+        A = model.mass_matrix(q) if gate.any() else None
+        pushes = np.zeros(self.n)
+        for k, ((frame, point), g) in enumerate(zip(self.force.points, gate)):
+            f_r = self.force.last_reference[k]
+            if g <= 0 or not np.any(f_r):
+                continue
+            d = f_r / np.linalg.norm(f_r)
+            Jd = d @ model.point_jacobian(q, frame, point)
+            direction = np.linalg.solve(A, Jd)
+            direction /= float(Jd @ direction)
+            q_ref += g * direction * float(Jd @ (q - q_ref))
+            qd_ref += g * direction * float(Jd @ (qd - qd_ref))
+            qdd_ref -= g * direction * float(Jd @ qdd_ref)
+            pushes += g * Jd * float(d @ self.force.last_command[k])
+        return self.position.torque(t, q, qd, Reference(q_ref, qd_ref, qdd_ref)) + pushes

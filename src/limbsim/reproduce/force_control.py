@@ -140,10 +140,24 @@ def run(ctx: ReportContext) -> Section:
     comps.append(Comparison("(c) outcome of the force phase", "satisfactory in both phases (Fig. 3.12)",
                             f"diverged at t = {res.t[-1]:.3g} s" if c.diverged else "ran to the end",
                             not c.diverged, "S switches every joint to force control (position \"deactivated\", "
-                            "§2.2.1); see (d) for a hybrid that keeps the posture"))
+                            "§2.2.1); the Cartesian rows below and (d) keep the posture"))
+    cc = run_hybrid(hand, duration=duration_c, switch_time=1.0, rise_time=0.4 if quick else 0.5, cartesian=True)
+    forcing = (cc.t >= 1.0) & (np.linalg.norm(cc.force_ref, axis=2).min(axis=1) > 0.1)
+    magnitude = np.linalg.norm(cc.force_ref[forcing], axis=2)
+    worst = 100 * (np.linalg.norm(cc.force_ref[forcing] - cc.force_true[forcing], axis=2) / magnitude).max(axis=0)
+    comps.append(Comparison("(c) the same with a Cartesian selection I − d dᵀ along f_r (limbsim): outcome",
+                            "—", f"diverged at t = {cc.result.t[-1]:.3g} s" if cc.diverged else "ran to the end",
+                            None, "the position loop keeps each finger's posture and the motion across d"))
+    comps.append(Comparison("(c) Cartesian selection: worst |f_r − f_true| / |f_r| once |f_r| > 0.1 N [%]", "—",
+                            ", ".join(f"{f} {fmt(w)}" for f, w in zip(FINGERS, worst)), None,
+                            "estimate from the command as in the thesis; the true force now follows the set-point"))
     plot_run(c, ctx.out_dir / "force_c_hybrid.png", "(c) position until 1 s, then force (Table 2.4)")
-    section.figures.append(("force_c_hybrid.png", "(c) Position control to the grasp posture until 1 s, then force "
-                            "control with a bumpless (20 ms) switch of the selection matrix (cf. Figs 3.9–3.12)."))
+    plot_run(cc, ctx.out_dir / "force_c_cartesian.png",
+             "(c) position until 1 s, then force along f_r (Cartesian selection, Table 2.4)")
+    section.figures.extend([("force_c_hybrid.png", "(c) Position control to the grasp posture until 1 s, then force "
+                            "control with a bumpless (20 ms) switch of the selection matrix (cf. Figs 3.9–3.12)."),
+                           ("force_c_cartesian.png", "(c) The same sequence with the selection made along the "
+                            "force set-points instead of over the joints: postures held, true force tracks.")])
 
     # (d) supervised sequence -----------------------------------------------------------------
     ctx.progress("force_control: (d) supervised approach-grip-release")
