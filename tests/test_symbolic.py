@@ -103,14 +103,14 @@ def test_kinematics_agree_with_pinocchio(generated, backend):
     poses = make(g["programs"]["fk"])(g["q"])
     jacobians = make(g["programs"]["jac"])(g["q"])
     leaves = model.leaf_frames()
-    for i in range(0, STATES, 10):  # Pinocchio is called per state; every tenth keeps the test fast
+    for i in range(STATES):
         for k, name in enumerate(leaves):
             assert np.abs(poses[i, k] - robot.frame_pose(g["q"][i], name)[:3]).max() < TOL
             assert np.abs(jacobians[i, k] - robot.jacobian(g["q"][i], name)).max() < TOL
 
 
 def test_generated_code_follows_the_parameters(generated):
-    """Doubling every inertial parameter doubles the torques without gravity-free terms changing shape."""
+    """The model is linear in its parameters: doubling all of them doubles every torque."""
     g = generated
     f_id = python_function(g["programs"]["id"])
     q, qd, qdd = g["q"][:20], g["qd"][:20], g["qdd"][:20]

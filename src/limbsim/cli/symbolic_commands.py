@@ -122,11 +122,16 @@ def identify(
     samples: int = typer.Option(500, "--samples", help="Measurements along one period of the excitation."),
     iterations: int = typer.Option(300, "--iterations", help="Excitation optimiser evaluations per restart."),
     physical: bool = typer.Option(False, "--physical", help="Also a physically consistent estimate."),
+    prior_scale: float = typer.Option(1.3, "--prior-scale",
+                                      help="Prior of --physical: the description's parameters times this "
+                                           "(1.3 emulates a CAD model 30 % off; 1 is the simulation's truth)."),
     seed: int = typer.Option(0, "--seed", help="Random seed."),
 ) -> None:
     """Identify ROBOT's base parameters from simulated noisy torques and validate on a fresh trajectory."""
     if noise < 0:
         fail(f"--noise must be >= 0, got {noise}")
+    if prior_scale <= 0:
+        fail(f"--prior-scale must be > 0, got {prior_scale}")
     if samples < 10:
         fail(f"--samples must be >= 10, got {samples}")
     r = load_robot(robot)
@@ -156,7 +161,7 @@ def identify(
         physical_values = None
         if physical:
             progress.update(task, description="physically consistent estimate")
-            prior = standard_parameters(r, friction=False)
+            prior = prior_scale * standard_parameters(r, friction=False)
             physical_values = base.values(physically_consistent_estimate(base, estimate, prior))
             progress.update(task, advance=1)
     truth = base.values(standard_parameters(r, friction=False))
@@ -164,10 +169,14 @@ def identify(
     inside = (truth >= lo) & (truth <= hi)
     summary = {
         "robot": r.name, "noise": noise, "samples": samples, "base_parameters": base.rank,
+        **({"physical_prior_scale": prior_scale} if physical else {}),
         "condition_number": condition, "inside_95_percent": float(inside.mean()),
         "validation_relative_rms_vs_measured": relative_rms_error(predicted, measured),
         "validation_relative_rms_vs_noise_free": relative_rms_error(predicted, true),
     }
+    if physical:
+        summary["physical_validation_relative_rms_vs_noise_free"] = relative_rms_error(
+            predict(r, base, physical_values, qv, qdv, qddv), true)
     out.mkdir(parents=True, exist_ok=True)
     rows = ["name,true,estimate,std,ci_low,ci_high,inside" + (",physical" if physical else "")]
     for k, name in enumerate(base.base_names):
