@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
 
 __all__ = ["ContactPoint", "fingertip", "phalanx_point", "finger_points"]
 

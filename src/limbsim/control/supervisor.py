@@ -46,7 +46,6 @@ runs it: :func:`limbsim.sim.simulate` with a contact model, or a MuJoCo plant.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Sequence
 
 import numpy as np
 
