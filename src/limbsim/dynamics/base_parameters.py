@@ -71,6 +71,13 @@ def standard_parameters(robot, friction: bool = True) -> np.ndarray:
     Taken from the compiled Pinocchio model, so a fixed frame's mass is already
     lumped into the link it is welded to. Inertias are about each frame's origin
     [kg·m²], first moments in [kg·m], masses [kg].
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> chi = standard_parameters(limbsim.load("hand9"))
+    >>> chi.shape, round(float(chi[9]), 8)   # M1, the middle proximal phalanx
+    ((117,), 0.00596688)
     """
     kinds = _kinds(friction)
     out = []
@@ -290,6 +297,12 @@ def khalil_rule_count(robot) -> int | None:
     Returns None when the robot has a prismatic joint (rules not implemented).
     The count is checked against the numerical rank in the tests; it is an
     independent derivation from the geometry, not from the regressor.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> khalil_rule_count(limbsim.load("hand9"))
+    40
     """
     if any(f.joint_type != "revolute" for f in robot.description.joints):
         return None

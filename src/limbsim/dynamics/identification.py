@@ -99,7 +99,16 @@ class FourierExcitation:
         return self.center + k * (s - mean), k * sd, k * sdd
 
     def samples(self, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """`count` states evenly over one period."""
+        """`count` states evenly over one period.
+
+        Examples
+        --------
+        >>> import numpy as np, limbsim
+        >>> hand = limbsim.load("hand9")
+        >>> q, qd, qdd = FourierExcitation.random(hand, rng=np.random.default_rng(0)).samples(50)
+        >>> q.shape, bool(np.all((q >= hand.q_min) & (q <= hand.q_max)))
+        ((50, 9), True)
+        """
         return self(np.linspace(0, 1 / self.frequency, count, endpoint=False))
 
 
@@ -226,7 +235,13 @@ def weighted_least_squares(robot, base: BaseParameters, q, qd, qdd, tau) -> Esti
 
 
 def relative_rms_error(predicted, reference) -> float:
-    """``‖predicted − reference‖ / ‖reference‖`` over all samples and joints."""
+    """``‖predicted − reference‖ / ‖reference‖`` over all samples and joints.
+
+    Examples
+    --------
+    >>> relative_rms_error([1.1, 2.0], [1.0, 2.0]) < 0.05
+    True
+    """
     predicted, reference = np.asarray(predicted, float), np.asarray(reference, float)
     return float(np.linalg.norm(predicted - reference) / np.linalg.norm(reference))
 

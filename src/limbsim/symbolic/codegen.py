@@ -93,6 +93,14 @@ def c_source(program: Program) -> str:
 
     Per-state inputs (q, qd, qdd) advance by their length in the batch loop;
     ``p`` and ``g`` are shared. Outputs are row-major, `program.shape` per state.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> from limbsim.symbolic.program import Program
+    >>> q1 = sp.Symbol("q1")
+    >>> print(c_source(Program("demo", {"q": [q1]}, [], [sp.cos(q1)], (1,))).splitlines()[3])
+    void demo(const double *q, double *out) {
     """
     printer = _CPrinter()
     groups = list(program.inputs)
@@ -124,7 +132,8 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
     ----------
     program : Program
     directory : path, optional
-        Where the source and library go (default: a new temporary directory).
+        Where the source and library go (default: a new temporary directory, left in
+        place because the process keeps the library loaded).
     compiler : str
         The C compiler command (the system ``cc``).
     flags : tuple of str
@@ -140,6 +149,16 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
     ------
     CompilerError
         If the compiler is missing or fails (its message is included).
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> from limbsim.symbolic.program import Program
+    >>> q1 = sp.Symbol("q1")
+    >>> f = compile_c(Program("demo_cos", {"q": [q1]}, [], [sp.cos(q1)], (1,)))
+    >>> f(np.array([[0.0], [np.pi]]))
+    array([[ 1.],
+           [-1.]])
     """
     directory = Path(tempfile.mkdtemp(prefix="limbsim_c_") if directory is None else directory)
     directory.mkdir(parents=True, exist_ok=True)

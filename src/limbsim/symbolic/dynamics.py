@@ -107,7 +107,14 @@ def inverse_dynamics_program(model: SymbolicModel, friction: bool = True) -> Pro
 
 
 def mass_matrix_program(model: SymbolicModel) -> Program:
-    """A(q, p): the inertia matrix (eq 1.39–1.41), column k = Γ at q̈ = e_k, q̇ = 0, g = 0; (n, n)."""
+    """A(q, p): the inertia matrix (eq 1.39–1.41), column k = Γ at q̈ = e_k, q̇ = 0, g = 0; (n, n).
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> mass_matrix_program(SymbolicModel(limbsim.load("hand9").description)).shape
+    (9, 9)
+    """
     rec = Recorder()
     n = len(model.links)
     zero = [0] * n
@@ -122,7 +129,14 @@ def mass_matrix_program(model: SymbolicModel) -> Program:
 
 
 def gravity_program(model: SymbolicModel) -> Program:
-    """Q(q, p, g): the gravity torques of eq 1.38 (Γ at q̇ = q̈ = 0); (n,)."""
+    """Q(q, p, g): the gravity torques of eq 1.38 (Γ at q̇ = q̈ = 0); (n,).
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> list(gravity_program(SymbolicModel(limbsim.load("hand9").description)).inputs)
+    ['q', 'p', 'g']
+    """
     rec = Recorder()
     zero = [0] * len(model.links)
     tau = _newton_euler(model, rec, zero, zero, model.gravity, friction=False)

@@ -86,6 +86,15 @@ def latex_program(program: Program, trig: dict | None = None, labels: list[str] 
     Returns
     -------
     str
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> from limbsim.symbolic import SymbolicModel
+    >>> model = SymbolicModel(limbsim.load("hand9").description, geometry="symbolic")
+    >>> text = latex_program(model.fk_program(["middle_tip"]), model.trig_values())
+    >>> "- D_{2} S_{1} - D_{3} S_{12} - D_{4} S_{123}" in text
+    True
     """
     if closed is None:
         closed = trig is not None and len(program.assignments) <= CLOSED_FORM_LIMIT

@@ -217,6 +217,13 @@ class SymbolicModel:
         """Program for the world poses of `frames` (default the leaves): outputs (k, 3, 4).
 
         Row block ``[R | p]`` of each homogeneous transform ⁰T (seed 000 eqs 1.19–1.22).
+
+        Examples
+        --------
+        >>> import limbsim
+        >>> prog = SymbolicModel(limbsim.load("hand9").description).fk_program(["middle_tip"])
+        >>> prog.shape, list(prog.inputs)
+        ((1, 3, 4), ['q'])
         """
         frames = frames or self.leaf_frames()
         rec = Recorder()
@@ -232,6 +239,12 @@ class SymbolicModel:
         Rows: linear velocity of the frame origin, then angular velocity (Pinocchio's
         LOCAL_WORLD_ALIGNED, ``Robot.jacobian(q, frame)``). Column of joint k:
         ``z_k × (p − p_k)`` and ``z_k`` (revolute) or ``z_k`` and 0 (prismatic).
+
+        Examples
+        --------
+        >>> import limbsim
+        >>> SymbolicModel(limbsim.load("hand9").description).jacobian_program().shape
+        (3, 6, 9)
         """
         frames = frames or self.leaf_frames()
         rec = Recorder()

@@ -141,6 +141,14 @@ def closed_form(program: Program, trig: dict[sp.Symbol, sp.Expr] | None = None) 
     list of sympy.Expr
         The outputs as expressions of the inputs only. Only for small models:
         the size grows exponentially with the depth of the tree.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> q1, c1, x1 = sp.symbols("q1 C1 x1")
+    >>> prog = Program("demo", {"q": [q1]}, [(c1, sp.cos(q1)), (x1, 2 * c1)], [x1 + 1], (1,))
+    >>> closed_form(prog)
+    [2*cos(q1) + 1]
     """
     values: dict[sp.Symbol, sp.Expr] = {}
     for sym, expr in program.assignments:
