@@ -176,9 +176,9 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
             raise CompilerError(f"{' '.join(cmd)} failed:\n{done.stderr}")
     lib = ctypes.CDLL(str(library))
     batch = getattr(lib, f"{program.name}_batch")
-    pointer = np.ctypeslib.ndpointer(dtype=np.float64, flags="C_CONTIGUOUS")
     groups = list(program.inputs)
-    batch.argtypes = [ctypes.c_int] + [pointer] * (len(groups) + 1)
+    # Raw addresses (c_void_p) instead of ndpointer: its per-argument checks cost more than the call.
+    batch.argtypes = [ctypes.c_int] + [ctypes.c_void_p] * (len(groups) + 1)
     batch.restype = None
     sizes = {g: len(program.inputs[g]) for g in groups}
     shape = tuple(program.shape)
@@ -186,24 +186,26 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
     def call(*inputs):
         if len(inputs) != len(groups):
             raise ValueError(f"{program.name} takes {len(groups)} inputs ({', '.join(groups)}), got {len(inputs)}")
-        arrays, count, single = [], None, True
+        arrays, counts = [], set()
         for group, value in zip(groups, inputs):
             a = np.ascontiguousarray(value, dtype=np.float64)
             if a.shape[-1:] != (sizes[group],) or a.ndim > (1 if group in _SHARED else 2):
                 raise ValueError(f"{group} must have shape ({sizes[group]},)"
                                  + ("" if group in _SHARED else f" or (N, {sizes[group]})") + f", got {a.shape}")
             if group not in _SHARED and a.ndim == 2:
-                single = False
-                if count is not None and a.shape[0] != count:
-                    raise ValueError(f"{group} has {a.shape[0]} states, other inputs {count}")
-                count = a.shape[0]
+                counts.add(a.shape[0])
             arrays.append(a)
-        count = 1 if count is None else count
-        arrays = [np.ascontiguousarray(np.broadcast_to(a, (count, sizes[g]))) if g not in _SHARED else a
-                  for g, a in zip(groups, arrays)]
-        out = np.empty((count,) + shape)
-        batch(count, *arrays, out)
-        return out[0] if single else out
+        if len(counts) > 1:
+            raise ValueError(f"per-state inputs have different numbers of states: {sorted(counts)}")
+        count = counts.pop() if counts else 1
+        if count > 1 or any(a.ndim == 2 for a in arrays):
+            arrays = [a if g in _SHARED or a.ndim == 2 else np.ascontiguousarray(np.broadcast_to(a, (count, sizes[g])))
+                      for g, a in zip(groups, arrays)]
+            out = np.empty((count,) + shape)
+        else:
+            out = np.empty(shape)
+        batch(count, *(a.ctypes.data for a in arrays), out.ctypes.data)
+        return out
 
     call.library = library
     call.__doc__ = program.doc
