@@ -7,6 +7,8 @@ program of intermediate variables, as SYMORO+ prints its Newton–Euler models.
 
 from __future__ import annotations
 
+import re
+
 import sympy as sp
 
 from .program import Program, closed_form
@@ -65,6 +67,9 @@ def _symbol_names(expressions) -> dict:
             else:
                 if n in _NAMES:
                     names[s] = _NAMES[n]
+                elif m := re.fullmatch(r"([A-Za-z]+)(\d+)_(\d+)((?:_\d+)?)", n):
+                    # Intermediates: T16_32 -> T_{16,32} (frame 16, entry 3,2); a repeat pass gets a prime.
+                    names[s] = f"{m[1]}_{{{m[2]},{m[3]}}}" + ("'" * (len(m[4]) > 0))
     return names
 
 
