@@ -201,3 +201,80 @@ def test_generated_dynamics_are_linear_in_any_parameters(hand9_programs, seed):
 def hand9_programs():
     robot = limbsim.load("hand9")  # its own copy: the test changes the model's gravity
     return robot, python_function(inverse_dynamics_program(SymbolicModel(robot.description)))
+
+
+RPR_TOML = """
+[robot]
+name = "rpr"
+angle_unit = "deg"
+gravity = [0.3, -1.0, -9.81]
+[[frame]]
+name = "j1"
+antecedent = "base"
+type = "revolute"
+gamma = 20
+b = 0.05
+limits = [-180, 180]
+mass = 0.4
+com = [0.02, 0.01, -0.03]
+inertia = [2e-3, 3e-3, 2.5e-3, 1e-4, -2e-4, 3e-4]
+rotor_inertia = 1e-4
+viscous = 0.02
+coulomb = 0.01
+[[frame]]
+name = "slide"
+antecedent = "j1"
+type = "prismatic"
+alpha = -90
+d = 0.1
+theta = 30
+r = 0.02
+limits = [0, 0.2]
+mass = 0.3
+com = [0.0, 0.02, 0.05]
+inertia = [1e-3, 1.2e-3, 0.8e-3, 0, 5e-5, 0]
+rotor_inertia = 2e-2
+[[frame]]
+name = "tool_mount"
+antecedent = "slide"
+type = "fixed"
+alpha = 45
+d = 0.03
+[[frame]]
+name = "j3"
+antecedent = "tool_mount"
+type = "revolute"
+alpha = 90
+d = 0.07
+theta = -15
+limits = [-90, 90]
+mass = 0.2
+com = [0.04, 0, 0.01]
+inertia = [4e-4, 6e-4, 5e-4, 2e-5, 0, -3e-5]
+[[frame]]
+name = "tip"
+antecedent = "j3"
+type = "fixed"
+d = 0.08
+"""
+
+
+def test_prismatic_joint_fixed_frames_and_offsets_agree_with_pinocchio():
+    """A revolute-prismatic-revolute arm with γ, b, θ and r offsets, a fixed frame between joints,
+    products of inertia and friction: every generated model against Pinocchio."""
+    from limbsim.models.description import parse_description
+
+    robot = limbsim.Robot(parse_description(RPR_TOML))
+    model = SymbolicModel(robot.description)
+    f_id = python_function(inverse_dynamics_program(model))
+    f_mass = python_function(mass_matrix_program(model))
+    f_fk = python_function(model.fk_program(["tip"]))
+    f_jac = python_function(model.jacobian_program(["tip"]))
+    rng = np.random.default_rng(6)
+    p, g = standard_parameters(robot), robot.description.gravity
+    for _ in range(20):
+        q, qd, qdd = robot.random_configuration(rng), rng.normal(size=3), rng.normal(size=3)
+        assert np.allclose(f_id(q, qd, qdd, p, g), robot.inverse_dynamics(q, qd, qdd), rtol=0, atol=1e-12)
+        assert np.allclose(f_mass(q, p), robot.mass_matrix(q), rtol=0, atol=1e-12)
+        assert np.allclose(f_fk(q)[0], robot.frame_pose(q, "tip")[:3], rtol=0, atol=1e-12)
+        assert np.allclose(f_jac(q)[0], robot.jacobian(q, "tip"), rtol=0, atol=1e-12)

@@ -39,7 +39,7 @@ def _newton_euler(model: SymbolicModel, rec: Recorder, qd, qdd, gravity, frictio
         j, i = link.j, link.parent
         T = link.placement * model.joint_motion(link)
         R = T[:3, :3]
-        P = link.placement[:3, 3]
+        P = T[:3, 3]  # includes r = q of a prismatic joint
         rotation[j], position[j] = R, P
         Rt = R.T
         revolute = link.frame.joint_type == "revolute"

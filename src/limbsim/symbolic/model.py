@@ -116,7 +116,7 @@ class SymbolicModel:
         self.sin = {j: sp.Symbol(f"S{j}") for j in self.joint_numbers}
         self.base_rotation = sp.Matrix(3, 3, [_exact(v) for v in description.base_rotation.ravel()])
         self.base_translation = sp.Matrix([_exact(v) for v in description.base_translation])
-        self._frame_transform = {name: self._kk(f) for name, f in ((f.name, f) for f in description.frames)}
+        self._frame_transform = {f.name: self._kk(f) for f in description.frames}
         self.links = self._links()
 
     # -- symbols ------------------------------------------------------------------
