@@ -152,3 +152,23 @@ def test_bad_noise_is_rejected(hand9):
     q = np.zeros((2, hand9.n))
     with pytest.raises(ValueError, match="noise"):
         simulate_measurements(hand9, q, q, q, noise=-0.1)
+
+
+def test_identification_with_friction():
+    """A robot with viscous and Coulomb friction: FV, FS are base parameters and are identified."""
+    from limbsim.models.description import parse_description
+    from test_symbolic import RPR_TOML
+
+    robot = limbsim.Robot(parse_description(RPR_TOML))
+    base = base_parameters(robot, states=80, friction=True)
+    assert "FV1" in base.base_names and "FS1" in base.base_names
+    rng = np.random.default_rng(21)
+    q, qd, qdd = FourierExcitation.random(robot, rng=rng).samples(300)
+    tau, true = simulate_measurements(robot, q, qd, qdd, noise=0.01, rng=rng)
+    estimate = weighted_least_squares(robot, base, q, qd, qdd, tau)
+    truth = base.values(standard_parameters(robot, friction=True))
+    k = base.base_names.index("FV1")
+    assert abs(estimate.values[k] - truth[k]) < 4 * estimate.std[k]
+    assert relative_rms_error(predict(robot, base, estimate.values, q, qd, qdd), true) < 0.01
+    with pytest.raises(ValueError, match="friction"):
+        physically_consistent_estimate(base, estimate, standard_parameters(robot, friction=False))

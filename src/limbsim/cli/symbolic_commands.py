@@ -141,10 +141,13 @@ def identify(
         relative_rms_error, simulate_measurements, weighted_least_squares,
     )
 
+    friction = bool(np.any(r.viscous) or np.any(r.coulomb))
+    if physical and friction:
+        fail("--physical: the physically consistent estimate does not handle friction, and this robot has some")
     rng = np.random.default_rng(seed)
     with Progress(console=console) as progress:
         task = progress.add_task("identification", total=5 + physical)
-        base = base_parameters(r, rng=rng)
+        base = base_parameters(r, rng=rng, friction=friction)
         progress.update(task, advance=1, description="optimising the excitation")
         excitation, condition = optimise_excitation(r, base, iterations=iterations, rng=rng)
         progress.update(task, advance=1, description="simulating measurements")
@@ -164,7 +167,7 @@ def identify(
             prior = prior_scale * standard_parameters(r, friction=False)
             physical_values = base.values(physically_consistent_estimate(base, estimate, prior))
             progress.update(task, advance=1)
-    truth = base.values(standard_parameters(r, friction=False))
+    truth = base.values(standard_parameters(r, friction=friction))
     lo, hi = estimate.interval(0.95)
     inside = (truth >= lo) & (truth <= hi)
     summary = {

@@ -164,6 +164,11 @@ class BaseParameters:
         return len(self.base_indices)
 
     @property
+    def has_friction(self) -> bool:
+        """True when the standard parameters include FV_j, FS_j (13 per joint)."""
+        return any(name.startswith(("FV", "FS")) for name in self.names)
+
+    @property
     def base_names(self) -> list[str]:
         """Name of each base parameter: ``R`` marks one that groups others (``ZZR1``), as in Table 1.2."""
         out = []

@@ -113,8 +113,12 @@ class FourierExcitation:
 
 
 def _base_regressor(robot, base: BaseParameters, q, qd, qdd) -> np.ndarray:
-    """Rows of the base regressor W_b (W χ = W_b χ_b) stacked over states; (T·n, r)."""
-    return np.vstack([regressor(robot, a, b, c, friction=False)[:, base.base_indices] for a, b, c in zip(q, qd, qdd)])
+    """Rows of the base regressor W_b (W χ = W_b χ_b) stacked over states; (T·n, r).
+
+    Friction columns are included when `base` was computed with them (13 parameters per joint).
+    """
+    friction = base.has_friction
+    return np.vstack([regressor(robot, a, b, c, friction)[:, base.base_indices] for a, b, c in zip(q, qd, qdd)])
 
 
 def optimise_excitation(robot, base: BaseParameters, harmonics: int = 5, frequency: float = 0.2,
@@ -335,6 +339,8 @@ def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, pri
     """
     prior = np.asarray(prior, float)
     n = prior.size // 11
+    if base.has_friction:
+        raise ValueError("base must be computed without friction (friction=False) for a physically consistent estimate")
     if prior.size != 11 * n or len(base.names) != prior.size:
         raise ValueError(f"prior must have {len(base.names)} standard parameters (11 per joint), got {prior.size}")
     K = base.combination_matrix()
