@@ -43,7 +43,11 @@ class PointForce:
 
 
 class RigidBodyDynamics:
-    """Dynamics of a :class:`limbsim.Robot` (mixin). All arrays (n,), SI units."""
+    """Dynamics of a :class:`limbsim.Robot` (mixin). All arrays (n,), SI units.
+
+    Every result is a new array the caller may keep: Pinocchio's Python bindings
+    return copies of their buffers in ``data``.
+    """
 
     def friction_torque(self, qd) -> np.ndarray:
         """Joint friction ``Fv q̇ + Fs sign(q̇)`` [N·m or N] (seed 000 eq 1.36)."""
@@ -85,7 +89,7 @@ class RigidBodyDynamics:
             except (TypeError, ValueError):
                 tau = None
             if tau is not None and finite_sum_of_squares(tau):
-                return tau + self.friction_torque(qd) if self._has_friction else tau.copy()
+                return tau + self.friction_torque(qd) if self._has_friction else tau
         q, qd, qdd = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(qdd, "qdd")
         if f_ext:
             tau = pin.rnea(self.model, self.data, q, qd, qdd, self._joint_forces(q, f_ext))
@@ -120,20 +124,20 @@ class RigidBodyDynamics:
             except (TypeError, ValueError):
                 qdd = None
             if qdd is not None and finite_sum_of_squares(qdd):
-                return qdd.copy()
+                return qdd
         q, qd, tau = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(tau, "tau")
         tau_net = tau - self.friction_torque(qd)
         if f_ext:
-            return pin.aba(self.model, self.data, q, qd, tau_net, self._joint_forces(q, f_ext)).copy()
-        return pin.aba(self.model, self.data, q, qd, tau_net).copy()
+            return pin.aba(self.model, self.data, q, qd, tau_net, self._joint_forces(q, f_ext))
+        return pin.aba(self.model, self.data, q, qd, tau_net)
 
     def mass_matrix(self, q) -> np.ndarray:
         """Inertia matrix A(q) of seed 000 eq 1.36, rotor inertias included; (n, n), symmetric."""
-        return pin.crba(self.model, self.data, self._vector(q, "q")).copy()
+        return pin.crba(self.model, self.data, self._vector(q, "q"))
 
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q) (seed 000 Q of eq 1.38); (n,)."""
-        return pin.computeGeneralizedGravity(self.model, self.data, self._vector(q, "q")).copy()
+        return pin.computeGeneralizedGravity(self.model, self.data, self._vector(q, "q"))
 
     def nonlinear_effects(self, q, qd) -> np.ndarray:
         """``C(q, q̇) q̇ + g(q) + friction(q̇)``, so that ``τ = M q̈ + nonlinear_effects``; (n,)."""
@@ -143,7 +147,7 @@ class RigidBodyDynamics:
     def coriolis_matrix(self, q, qd) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, q̇) with Ṁ − 2C skew-symmetric; (n, n)."""
         q, qd = self._vector(q, "q"), self._vector(qd, "qd")
-        return pin.computeCoriolisMatrix(self.model, self.data, q, qd).copy()
+        return pin.computeCoriolisMatrix(self.model, self.data, q, qd)
 
     def _joint_forces(self, q: np.ndarray, f_ext: Sequence[PointForce]) -> list:
         """Point forces as Pinocchio's per-joint spatial forces, each in its joint's frame."""
