@@ -5,12 +5,10 @@ from __future__ import annotations
 import numpy as np
 
 from .. import load
+from ..control.grips import grip_setpoint
 from ..viz.skeleton import plot_poses
 from .hand9_equations import fingertips, thumb_eq_1_28_printed
 from .report import Comparison, ReportContext, Section, fmt
-
-# Seed 000 Table 2.1: the grasp set-points, the same three angles on every finger.
-GRASP_DEG = (86.0, 74.0, 57.0)
 
 
 def run(ctx: ReportContext) -> Section:
@@ -55,7 +53,7 @@ def run(ctx: ReportContext) -> Section:
     comparisons.append(Comparison("arm15 forearm: elbow-to-wrist axis distance [m]",
                                   "Table 2.13: r4 = 0.218357", fmt(fore, 6), bool(abs(fore - 0.218357) < 1e-3)))
 
-    grasp = np.radians(GRASP_DEG * 3)
+    grasp = grip_setpoint("power", hand.joint_names)  # seed 000 Table 2.1
     ctx.progress("geometric: figures")
     figures = [
         (plot_poses(hand, [hand.q_zero, grasp, np.radians([40, 30, 20] * 3)],
