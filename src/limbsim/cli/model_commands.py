@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import typer
 from rich.table import Table
 
@@ -73,16 +74,9 @@ def fk(
         table.add_column(col, justify="right")
     for name in names:
         T = poses[name]
-        rpy = np.degrees(_rpy(T[:3, :3]))
+        rpy = np.degrees(pin.rpy.matrixToRpy(T[:3, :3]))
         table.add_row(name, *(f"{v:.6f}" for v in T[:3, 3]), *(f"{v:.2f}" for v in rpy))
     console.print(table)
-
-
-def _rpy(R: np.ndarray) -> np.ndarray:
-    """Roll-pitch-yaw (x-y-z fixed axes) of a rotation matrix."""
-    import pinocchio as pin
-
-    return pin.rpy.matrixToRpy(R)
 
 
 @export_app.command("urdf")
