@@ -23,3 +23,14 @@ def test_ci_runs_the_readme_test_command():
     test_command = next(c for c in commands if "pytest" in c)
     assert test_command in (ROOT / ".ci" / "run").read_text()
     assert any("limbsim reproduce" in c for c in commands)
+
+
+def test_model_format_examples_run(capsys):
+    text = (ROOT / "docs" / "model-format.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert blocks
+    for block in blocks:
+        if "my_hand.toml" in block:  # the loading snippet names a user's file
+            continue
+        exec(compile(block, "docs/model-format.md", "exec"), {})
+    assert "0.05" in capsys.readouterr().out
