@@ -82,20 +82,19 @@ class FourierExcitation:
         sdd = (-np.sin(arg) * (w * l)) @ self.a.T + (np.cos(arg) * (w * l)) @ self.b.T
         return s, sd, sdd
 
-    def _scale(self) -> np.ndarray:
-        """1 / max|s_j| over a period, so the shapes span exactly ±half_range."""
+    def _mean_and_scale(self) -> tuple[np.ndarray, np.ndarray]:
+        """Mean of s_j over a period and 1 / max|s_j − mean|, so the shapes span exactly ±half_range."""
         t = np.linspace(0, 1 / self.frequency, 400, endpoint=False)
-        s, _, _ = self._raw(t)
-        s = s - s.mean(axis=0)
-        return 1.0 / np.maximum(np.abs(s).max(axis=0), 1e-12)
+        s = self._raw(t)[0]
+        mean = s.mean(axis=0)
+        return mean, 1.0 / np.maximum(np.abs(s - mean).max(axis=0), 1e-12)
 
     def __call__(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, q̈ at times `t` [s]; each (T, n)."""
         t = np.atleast_1d(np.asarray(t, float))
-        grid = np.linspace(0, 1 / self.frequency, 400, endpoint=False)
-        mean = self._raw(grid)[0].mean(axis=0)
+        mean, scale = self._mean_and_scale()
         s, sd, sdd = self._raw(t)
-        k = self._scale() * self.half_range
+        k = scale * self.half_range
         return self.center + k * (s - mean), k * sd, k * sdd
 
     def samples(self, count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
