@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .dynamics import FingerDynamics
+from .dynamics import FingerDynamics, dead_zone
 from .params import BODIES, FingerParameters, load_parameters
 
 __all__ = ["SimConfig", "SimResult", "FingerTables", "simulate", "Draws"]
@@ -265,7 +265,7 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         xc = xc @ controller.A.T + np.outer(e, controller.B)
         u_cmd = u_c + (width * np.tanh(u_c / config.offset_band) if config.offset_compensation else 0.0)
         u_term = np.clip(u_cmd, -config.saturation, config.saturation)
-        u_eff = np.sign(u_term) * np.maximum(np.abs(u_term) - width, 0.0)
+        u_eff = dead_zone(u_term, width)
         out["x"][:, k], out["y"][:, k], out["u"][:, k], out["u_cmd"][:, k], out["u_ctrl"][:, k] = \
             x, y, u_term, u_cmd, u_c
         for _ in range(config.substeps):
