@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 from scipy.io import wavfile
 
-from ..io import atomic_path
+from ..io import atomic_path, atomic_write_text
 
 __all__ = ["Recording", "RecordingError", "RecordingWarning", "check_signal", "read_recording", "read_csv",
            "read_wav", "write_csv", "write_wav"]
@@ -310,9 +310,7 @@ def write_csv(path: str | Path, recording: Recording) -> Path:
     body = io.StringIO()
     fmt = ["%.9g"] * recording.samples.shape[1] + (["%d"] if recording.intent is not None else [])
     np.savetxt(body, table, fmt=fmt, delimiter=",")
-    with atomic_path(path) as tmp:
-        tmp.write_text("\n".join(lines) + "\n" + body.getvalue(), encoding="utf-8")
-    return Path(path)
+    return atomic_write_text(path, "\n".join(lines) + "\n" + body.getvalue())
 
 
 def write_wav(path: str | Path, recording: Recording, full_scale: float | None = None) -> Path:

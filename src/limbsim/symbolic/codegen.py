@@ -19,7 +19,7 @@ import numpy as np
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.numpy import NumPyPrinter
 
-from ..io import atomic_path
+from ..io import atomic_path, atomic_write_text
 from .program import Program
 
 __all__ = ["python_source", "python_function", "c_source", "compile_c", "CompilerError"]
@@ -164,8 +164,7 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
     directory.mkdir(parents=True, exist_ok=True)
     source = directory / f"{program.name}.c"
     library = directory / f"lib{program.name}.so"
-    with atomic_path(source) as tmp:
-        tmp.write_text(c_source(program), encoding="utf-8")
+    atomic_write_text(source, c_source(program))
     with atomic_path(library) as tmp:
         cmd = [compiler, *flags, "-shared", "-fPIC", "-o", str(tmp), str(source), "-lm"]
         try:
