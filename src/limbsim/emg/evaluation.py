@@ -82,8 +82,7 @@ def evaluate_snr(snr_db: float, seeds, targets: list[int], levels: LevelConfig |
         session = level_session(targets, config, levels, seed=seed)
         rec = session.recording
         run = run_level_decoder(rec, chain, levels)
-        start = int(round(run.decode_start_s * rec.sample_rate))
-        score = score_trials(session.trials, run.decoding.events, run.level[start:], rec.sample_rate,
+        score = score_trials(session.trials, run.decoding.events, run.decoded_level, rec.sample_rate,
                              levels.dwell_s, run.decode_start_s)
         outcomes += score.outcomes
     correct = [o for o in outcomes if o.completed]

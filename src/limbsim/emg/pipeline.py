@@ -39,6 +39,11 @@ class LevelRun:
     decoding: LevelDecoding
     channel: int
 
+    @property
+    def decoded_level(self) -> np.ndarray:
+        """`level` from `decode_start_s` on: the samples the decoder saw."""
+        return self.level[self.level.size - self.decoding.band.size:]
+
 
 def run_level_decoder(recording: Recording, chain: ChainConfig | None = None, levels: LevelConfig | None = None,
                       rest_s=None, mvc_s=None, decode_start_s: float | None = None, channel: int = 0) -> LevelRun:

@@ -102,9 +102,8 @@ def run_trainer(recording: Recording, out_dir: str | Path, levels: LevelConfig |
     run = run_level_decoder(recording, chain, levels, rest_s, mvc_s)
     if trials is None:
         trials = trials_from_intent(recording.intent, recording.sample_rate) if recording.intent is not None else []
-    start = int(round(run.decode_start_s * recording.sample_rate))
     trials = [t for t in trials if t.onset_s >= run.decode_start_s]
-    score = (score_trials(trials, run.decoding.events, run.level[start:], recording.sample_rate, levels.dwell_s,
+    score = (score_trials(trials, run.decoding.events, run.decoded_level, recording.sample_rate, levels.dwell_s,
                           run.decode_start_s, timeout_s) if trials else None)
     progress("drawing figures")
     files = [figures.plot_raw(recording, out / "raw.png"),

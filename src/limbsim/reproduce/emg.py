@@ -88,8 +88,7 @@ def run(ctx: ReportContext) -> Section:
     session = level_session([4] if ctx.quick else [1, 4], seed=200)
     rec = session.recording
     run_ = run_level_decoder(rec, levels=levels)
-    start = int(round(run_.decode_start_s * rec.sample_rate))
-    score = score_trials(session.trials, run_.decoding.events, run_.level[start:], rec.sample_rate,
+    score = score_trials(session.trials, run_.decoding.events, run_.decoded_level, rec.sample_rate,
                          levels.dwell_s, run_.decode_start_s)
     result, onsets = simulate_hand(run_.decoding.events, np.floor(rec.duration * 1000) / 1000)
     onset_by_time = {e.time_s: o for e, o in zip(run_.decoding.events, onsets)}
