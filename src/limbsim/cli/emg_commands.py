@@ -151,6 +151,8 @@ def train(
                                  progress=lambda m: bar.update(task, description=m))
         except ValueError as exc:  # RecordingError included: missing or bad calibration windows
             error = f"--rest/--mvc: {exc}"
+        except OSError as exc:
+            error = f"--out {out}: {exc.strerror or exc}"
     if error:
         fail(error)
     events = Table(title=f"{recording.source}: decoded intent")
@@ -191,7 +193,10 @@ def synth(
         fail(f"--out: expected a .csv or .wav file name, got {out}")
     session = _synthetic(pattern, snr, seed, _level_config(dwell, 4))
     writer = write_csv if out.suffix.lower() == ".csv" else write_wav
-    path = writer(out, session.recording)
+    try:
+        path = writer(out, session.recording)
+    except OSError as exc:
+        fail(f"--out {out}: {exc.strerror or exc}")
     r = session.recording
     console.print(f"wrote {path}: {r.duration:.1f} s at {r.sample_rate:g} Hz, targets "
                   f"{[t.target for t in session.trials]}, rest {r.metadata['rest_s']} s, MVC {r.metadata['mvc_s']} s")

@@ -64,7 +64,10 @@ def symbolic(
     if out is None:
         console.print(text, markup=False, highlight=False, soft_wrap=True)
     else:
-        atomic_write_text(out, text)
+        try:
+            atomic_write_text(out, text)
+        except OSError as exc:
+            fail(f"--out {out}: {exc.strerror or exc}")
         console.print(f"wrote {out} ({len(program.assignments)} intermediates)")
 
 
@@ -180,15 +183,18 @@ def identify(
     if physical:
         summary["physical_validation_relative_rms_vs_noise_free"] = relative_rms_error(
             predict(r, base, physical_values, qv, qdv, qddv), true)
-    out.mkdir(parents=True, exist_ok=True)
     rows = ["name,true,estimate,std,ci_low,ci_high,inside" + (",physical" if physical else "")]
     for k, name in enumerate(base.base_names):
         row = f"{name},{truth[k]:.10g},{estimate.values[k]:.10g},{estimate.std[k]:.4g},{lo[k]:.10g},{hi[k]:.10g},{int(inside[k])}"
         rows.append(row + (f",{physical_values[k]:.10g}" if physical else ""))
-    atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
-                     measured, predicted)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+        plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
+                        measured, predicted)
+    except OSError as exc:
+        fail(f"--out {out}: {exc.strerror or exc}")
     table = Table(title=f"identification of {r.name}")
     table.add_column("quantity")
     table.add_column("value", justify="right")
