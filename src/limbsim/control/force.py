@@ -53,7 +53,7 @@ from ..dynamics.force_estimation import estimation_map, finger_joints
 from ..robot import Robot
 from .base import Controller, gain_vector
 from .computed_torque import ComputedTorque
-from .trajectory import Reference, Trajectory, quintic_coefficients, rest_to_rest
+from .trajectory import Reference, Trajectory, rest_to_rest
 
 __all__ = ["FORCE_LAWS", "ExplicitForceControl", "HybridForcePosition", "force_profile", "selection_switch"]
 
@@ -269,8 +269,7 @@ def selection_switch(n: int, joints, switch_time: float, blend_time: float, to_f
         start, end = end, start
     if not (blend_time > 0):
         raise ValueError(f"blend_time must be > 0, got {blend_time}")
-    return Trajectory(np.array([switch_time, switch_time + blend_time]),
-                      quintic_coefficients(blend_time, start, end)[None])
+    return rest_to_rest(start, end, blend_time, start=switch_time)
 
 
 class HybridForcePosition(Controller):

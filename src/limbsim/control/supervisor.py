@@ -49,12 +49,13 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..dynamics.force_estimation import finger_joints
 from ..robot import Robot
 from .base import Controller
 from .computed_torque import ComputedTorque
 from .force import Sensor
 from .grips import grip_setpoint
-from .trajectory import Reference, Trajectory, quintic_coefficients, rest_to_rest
+from .trajectory import Reference, rest_to_rest
 
 __all__ = ["PHASES", "GRIP_FORCE_PRESETS", "GRIP_FINGERS", "GraspPlan", "GraspSupervisor"]
 
@@ -160,11 +161,6 @@ class _Log:
     in_contact: list = field(default_factory=list)
 
 
-def _ramp(t0: float, duration: float, start, end) -> Trajectory:
-    start, end = np.atleast_1d(np.asarray(start, float)), np.atleast_1d(np.asarray(end, float))
-    return Trajectory(np.array([t0, t0 + duration]), quintic_coefficients(duration, start, end)[None])
-
-
 class GraspSupervisor(Controller):
     """Supervised grasp of hand9 (module docstring): position and force set-points, contact-driven phases.
 
@@ -216,8 +212,7 @@ class GraspSupervisor(Controller):
         self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)
         self.tips = [f"{finger}_tip" for finger in plan.fingers]
         probe = model.q_zero + 0.3
-        self.finger_joints = [np.flatnonzero(np.linalg.norm(model.point_jacobian(probe, tip, (0, 0, 0)), axis=0) > 1e-12)
-                              for tip in self.tips]
+        self.finger_joints = [finger_joints(model, probe, tip) for tip in self.tips]
         self.reset()
 
     # -- state ---------------------------------------------------------------------------------
@@ -306,7 +301,7 @@ class GraspSupervisor(Controller):
                 self._enter("gripping", t)
                 self._normal = reading.normal.copy()
                 start_force = np.minimum(reading.normal_force, self._target)
-                self._force_profile = _ramp(t, plan.rise_time, start_force, self._target)
+                self._force_profile = rest_to_rest(start_force, self._target, plan.rise_time, start=t)
                 self._integral[:] = 0.0
             elif elapsed >= plan.grasp_timeout:
                 self.outcome = "grasp failed"
@@ -319,7 +314,8 @@ class GraspSupervisor(Controller):
             elif elapsed >= plan.rise_time + plan.settle_timeout:
                 self.outcome = "grip force not reached"
                 self._enter("releasing", t)
-                self._force_profile = _ramp(t, plan.release_time, self._force_reference(t), np.zeros(len(self.tips)))
+                self._force_profile = rest_to_rest(self._force_reference(t), np.zeros(len(self.tips)),
+                                                   plan.release_time, start=t)
         elif self.phase == "holding":
             slipping = np.linalg.norm(reading.tangential_force, axis=1) > plan.slip_margin * plan.friction * reading.normal_force
             slipping &= touching
@@ -327,10 +323,11 @@ class GraspSupervisor(Controller):
                 self._slip_quiet_until = t + plan.slip_cooldown
                 raised = np.minimum(self._target * plan.slip_gain, plan.force_max)
                 self._target = np.where(slipping, raised, self._target)
-                self._force_profile = _ramp(t, plan.slip_cooldown, self._force_reference(t), self._target)
+                self._force_profile = rest_to_rest(self._force_reference(t), self._target, plan.slip_cooldown, start=t)
             if elapsed >= plan.hold_time:
                 self._enter("releasing", t)
-                self._force_profile = _ramp(t, plan.release_time, self._force_reference(t), np.zeros(len(self.tips)))
+                self._force_profile = rest_to_rest(self._force_reference(t), np.zeros(len(self.tips)),
+                                                   plan.release_time, start=t)
         elif self.phase == "releasing" and elapsed >= plan.release_time:
             self._start_withdrawal(t, q)
         elif self.phase == "withdrawing" and elapsed >= plan.withdraw_time:
