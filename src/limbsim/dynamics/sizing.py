@@ -17,7 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from ..control.trajectory import Trajectory
 from ..robot import Robot
@@ -115,7 +114,7 @@ def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, sample
     t = np.linspace(0.0, duration, int(samples))
     ref = trajectory.evaluate(t)
     tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
-    diag = np.array([np.diag(pin.crba(robot.model, robot.data, q)) for q in ref.q])
+    diag = np.array([np.diag(robot.mass_matrix(q)) for q in ref.q])
     carried = diag.max(axis=0) - robot.rotor_inertia
     peak_acc = np.abs(ref.qdd).max(axis=0)
     peak = np.abs(tau).max(axis=0)
