@@ -54,53 +54,51 @@ def _save(fig, path: str | Path) -> Path:
     return Path(path)
 
 
-def plot_references(result: SimulationResult, path: str | Path) -> Path:
-    """Reference (dashed) and measured joint positions per group, in degrees; writes a PNG."""
+def _group_panels(result: SimulationResult, path: str | Path, title: str, ylabel: str, plot_joint,
+                  scientific: bool) -> Path:
+    """One panel per joint group, `plot_joint(ax, j)` drawing each joint's curves; writes a PNG."""
     groups = joint_groups(result.joint_names)
-    fig, axes = _grid(len(groups), f"{result.robot}: joint references and positions")
+    fig, axes = _grid(len(groups), title)
     for ax, (group, joints) in zip(axes, groups.items()):
         for j in joints:
-            line, = ax.plot(result.t, np.degrees(result.q[:, j]), label=result.joint_names[j])
-            ax.plot(result.t, np.degrees(result.q_ref[:, j]), "--", color=line.get_color(), lw=1)
+            plot_joint(ax, j)
         ax.set_title(group)
         ax.set_xlabel("t [s]")
-        ax.set_ylabel("q [°]")
+        ax.set_ylabel(ylabel)
+        if scientific:
+            ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
     return _save(fig, path)
+
+
+def plot_references(result: SimulationResult, path: str | Path) -> Path:
+    """Reference (dashed) and measured joint positions per group, in degrees; writes a PNG."""
+    def plot_joint(ax, j):
+        line, = ax.plot(result.t, np.degrees(result.q[:, j]), label=result.joint_names[j])
+        ax.plot(result.t, np.degrees(result.q_ref[:, j]), "--", color=line.get_color(), lw=1)
+
+    return _group_panels(result, path, f"{result.robot}: joint references and positions", "q [°]", plot_joint,
+                         scientific=False)
 
 
 def plot_errors(result: SimulationResult, path: str | Path) -> Path:
     """Tracking error q_ref − q of every joint, one panel per group [rad]; writes a PNG."""
-    groups = joint_groups(result.joint_names)
-    fig, axes = _grid(len(groups), f"{result.robot}: tracking errors ({result.meta.get('controller', '')})")
     err = result.error
-    for ax, (group, joints) in zip(axes, groups.items()):
-        for j in joints:
-            ax.plot(result.t, err[:, j], label=f"{result.joint_names[j]} (max {np.abs(err[:, j]).max():.2e})")
-        ax.set_title(group)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("e [rad]")
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-    return _save(fig, path)
+
+    def plot_joint(ax, j):
+        ax.plot(result.t, err[:, j], label=f"{result.joint_names[j]} (max {np.abs(err[:, j]).max():.2e})")
+
+    return _group_panels(result, path, f"{result.robot}: tracking errors ({result.meta.get('controller', '')})",
+                         "e [rad]", plot_joint, scientific=True)
 
 
 def plot_torques(result: SimulationResult, path: str | Path) -> Path:
     """Controller torques per group [N·m]; writes a PNG."""
-    groups = joint_groups(result.joint_names)
-    fig, axes = _grid(len(groups), f"{result.robot}: joint torques")
-    for ax, (group, joints) in zip(axes, groups.items()):
-        for j in joints:
-            ax.plot(result.t, result.tau[:, j], label=result.joint_names[j])
-        ax.set_title(group)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("τ [N·m]")
-        ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 2))
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-    return _save(fig, path)
+    def plot_joint(ax, j):
+        ax.plot(result.t, result.tau[:, j], label=result.joint_names[j])
+
+    return _group_panels(result, path, f"{result.robot}: joint torques", "τ [N·m]", plot_joint, scientific=True)
 
 
 def save_standard_figures(result: SimulationResult, out_dir: str | Path, prefix: str = "") -> list[Path]:
