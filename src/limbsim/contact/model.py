@@ -200,11 +200,7 @@ class ContactModel:
         ValueError
             If a name is not one of the model's points.
         """
-        rows = []
-        for name in names:
-            if name not in self._index:
-                raise ValueError(f"unknown contact point {name!r}; points are {list(self._index)}")
-            rows.append(self._index[name])
+        rows = self._rows(names)
         force, normal = np.zeros((len(rows), 3)), np.zeros((len(rows), 3))
         touching = np.zeros(len(rows), bool)
         where = {k: i for i, k in enumerate(rows)}
@@ -220,7 +216,14 @@ class ContactModel:
     def sensor(self, names: Sequence[str]):
         """A sensor callable ``(t, q, qd) -> ForceReading`` for force controllers and the supervisor."""
         names = list(names)
+        self._rows(names)
+        return lambda t, q, qd: self.reading(q, qd, names)
+
+    def _rows(self, names: Sequence[str]) -> list[int]:
+        """Indices of the points `names`; ValueError naming the known points otherwise."""
+        rows = []
         for name in names:
             if name not in self._index:
                 raise ValueError(f"unknown contact point {name!r}; points are {list(self._index)}")
-        return lambda t, q, qd: self.reading(q, qd, names)
+            rows.append(self._index[name])
+        return rows
