@@ -27,7 +27,7 @@ from ..control.base import Controller
 from ..control.trajectory import Reference
 from ..io import atomic_path
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
-from .result import SimulationResult
+from .result import _ARRAYS, SimulationResult
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -253,13 +253,12 @@ class Record:
 
     def save(self, path) -> Path:
         """Write an NPZ that ``SimulationResult.load_npz`` reads, plus ``qpos``, ``touch``, ``body_<name>``."""
-        result = self.to_result()
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez_compressed(
                     fh, robot=self.robot, joint_names=np.array(self.joint_names), meta=json.dumps(self.meta),
                     qpos=self.qpos, touch=self.touch, **{f"body_{k}": v for k, v in self.bodies.items()},
-                    **{k: getattr(result, k) for k in ("t", "q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau")})
+                    **{k: getattr(self, k) for k in _ARRAYS})
         return Path(path)
 
 
