@@ -106,3 +106,8 @@ def test_undamped_frictionless_bounce_conserves_energy():
     energy, touched = _bounce(damping=0.0, friction=0.0)
     assert touched.any() and not touched[-1]
     assert np.abs(energy - energy[0]).max() <= 1e-5 * abs(energy[0])
+
+
+def test_points_must_be_contact_points():
+    with pytest.raises(ValueError, match=r"points\[0\]"):
+        ContactModel(HAND, ["index_tip"], [Plane()])

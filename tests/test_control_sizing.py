@@ -49,6 +49,8 @@ def test_primitive_solids_match_their_formulas():
     assert s.moment_about_axis([0.1, 0, 0], [0, 0, 1]) == pytest.approx(1.4 * s.mass * 0.01)
     with pytest.raises(ValueError, match="radius"):
         solid_cylinder(1220.0, -1.0, 0.03)
+    with pytest.raises(ValueError, match="axis"):
+        solid_cylinder(1220.0, 0.004, 0.03, axis=3)
 
 
 def test_sizing_of_a_single_pendulum_matches_its_closed_form():

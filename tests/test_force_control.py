@@ -104,3 +104,16 @@ def test_cartesian_hybrid_position_loop_never_accelerates_along_the_force_direct
     qdd = HAND.forward_dynamics(Q, qd, position_part)
     assert d @ J @ qdd == pytest.approx(0.0, abs=1e-9)
     assert np.linalg.norm(J @ qdd) > 1.0                           # it does move the tip across d
+
+
+@pytest.mark.parametrize("build, argument", [
+    (lambda: force_profile([[0.0, 1.0, 0.0]], 1.0, initial=[1.0, 2.0]), "initial"),
+    (lambda: ExplicitForceControl(HAND, [("index_tip", (0, 0, 0))], [[0.0, 1.0]], measurement="command"),
+     "force_reference"),
+    (lambda: ExplicitForceControl(HAND, [("index_tip", (0, 0))], [[0.0, 1.0, 0.0]], measurement="command"),
+     "points"),
+    (lambda: selection_switch(9, [12], 1.0, 0.1), "joints"),
+])
+def test_bad_arguments_raise_a_value_error_naming_them(build, argument):
+    with pytest.raises(ValueError, match=argument):
+        build()

@@ -77,3 +77,11 @@ def test_slip_response_raises_the_grip_force_near_the_friction_cone(fraction, ra
     assert sup.phase == "holding"
     assert np.all(sup._target > plan.force) == raised
     assert np.all(sup._target <= plan.force_max)
+
+
+def test_bad_arguments_raise_a_value_error_naming_them():
+    nothing = lambda t, q, qd: ForceReading(np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3, bool))  # noqa: E731
+    with pytest.raises(ValueError, match="q_start"):
+        GraspSupervisor(HAND, nothing, GraspPlan(), q_start=[0.0, 0.0])
+    with pytest.raises(ValueError, match="slip_cooldown"):
+        GraspPlan(slip_cooldown=0.0)

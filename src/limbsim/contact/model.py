@@ -122,6 +122,9 @@ class ContactModel:
         self.robot = robot
         self.points = list(points)
         self.surfaces = list(surfaces)
+        for k, p in enumerate(self.points):
+            if not isinstance(p, ContactPoint):
+                raise ValueError(f"points[{k}] must be a ContactPoint, got {type(p).__name__}")
         names = [p.name for p in self.points]
         if len(set(names)) != len(names):
             raise ValueError(f"points must have unique names, got {names}")

@@ -48,6 +48,7 @@ from typing import Callable, Sequence
 import numpy as np
 import pinocchio as pin
 
+from .._checks import as_array
 from ..contact.reading import ForceReading
 from ..dynamics.force_estimation import estimation_map, finger_joints
 from ..robot import Robot
@@ -90,7 +91,13 @@ def force_profile(targets, rise_time: float, start: float = 0.0, initial=None) -
     targets = np.atleast_2d(np.asarray(targets, float))
     if targets.ndim != 2 or targets.shape[1] != 3:
         raise ValueError(f"targets must have shape (k, 3), got {targets.shape}")
-    initial = np.zeros_like(targets) if initial is None else np.asarray(initial, float).reshape(targets.shape)
+    if initial is None:
+        initial = np.zeros_like(targets)
+    else:
+        initial = np.asarray(initial, float)
+        if initial.size != targets.size:
+            raise ValueError(f"initial must have the shape of targets {targets.shape}, got {initial.shape}")
+        initial = initial.reshape(targets.shape)
     return rest_to_rest(initial.ravel(), targets.ravel(), rise_time, start)
 
 
@@ -165,7 +172,7 @@ class ExplicitForceControl(Controller):
         if measurement == "sensor" and sensor is None:
             raise ValueError("sensor is required with measurement='sensor'")
         self.model = model
-        self.points = [(str(f), np.asarray(p, float)) for f, p in points]
+        self.points = [(str(f), as_array(p, (3,), f"points[{i}] point")) for i, (f, p) in enumerate(points)]
         if not self.points:
             raise ValueError("points must name at least one contact point")
         for frame, _ in self.points:
@@ -177,7 +184,10 @@ class ExplicitForceControl(Controller):
                 raise ValueError(f"force_reference must have 3k = {3 * k} components, got {force_reference.n}")
             self.force_reference = force_reference
         else:
-            const = np.asarray(force_reference, float).reshape(k, 3)
+            const = np.asarray(force_reference, float)
+            if const.size != 3 * k:
+                raise ValueError(f"force_reference must be a Trajectory or ({k}, 3) forces, got shape {const.shape}")
+            const = const.reshape(k, 3)
             self.force_reference = rest_to_rest(const.ravel(), const.ravel(), 1.0)
         self.law, self.measurement, self.sensor = law, measurement, sensor
         self.kfp = _axis_gains(kfp, k, "kfp")
@@ -264,7 +274,10 @@ def selection_switch(n: int, joints, switch_time: float, blend_time: float, to_f
     """
     start = np.ones(n)
     end = np.ones(n)
-    end[np.asarray(joints, int)] = 0.0
+    joints = np.asarray(joints, int)
+    if np.any((joints < 0) | (joints >= n)):
+        raise ValueError(f"joints must be indices in [0, {n}), got {joints.tolist()}")
+    end[joints] = 0.0
     if not to_force:
         start, end = end, start
     if not (blend_time > 0):

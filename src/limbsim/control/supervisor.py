@@ -49,6 +49,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .._checks import as_vector
 from ..dynamics.force_estimation import finger_joints
 from ..robot import Robot
 from .base import Controller
@@ -126,8 +127,8 @@ class GraspPlan:
         if self.grip not in GRIP_FINGERS:
             raise ValueError(f"grip must be one of {sorted(GRIP_FINGERS)}, got {self.grip!r}")
         for name in ("force", "approach_time", "close_time", "rise_time", "hold_time", "release_time",
-                     "withdraw_time", "grasp_timeout", "contact_threshold", "force_max", "settle_tolerance",
-                     "settle_timeout"):
+                     "withdraw_time", "grasp_timeout", "contact_threshold", "force_max", "slip_cooldown",
+                     "settle_tolerance", "settle_timeout"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value}")
@@ -206,7 +207,8 @@ class GraspSupervisor(Controller):
             from .presets import position_setup
             position = position_setup(model).controller("ctc", model)
         self.position = position
-        self.q_start = np.clip(model.q_zero if q_start is None else np.asarray(q_start, float), model.q_min, model.q_max)
+        self.q_start = np.clip(model.q_zero if q_start is None else as_vector(q_start, model.n, "q_start"),
+                               model.q_min, model.q_max)
         self.q_open = np.clip(model.q_zero, model.q_min, model.q_max)
         self.q_grip = np.clip(grip_setpoint(plan.grip, model.joint_names), model.q_min, model.q_max)
         self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)

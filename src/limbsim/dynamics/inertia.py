@@ -136,6 +136,8 @@ def solid_cylinder(density: float, radius: float, length: float, axis: int = 0, 
     (0.003833, [0.02, 0.0, 0.0])
     """
     _positive(density=density, radius=radius, length=length)
+    if axis not in (0, 1, 2):
+        raise ValueError(f"axis must be 0, 1 or 2 (x, y, z), got {axis!r}")
     mass = density * np.pi * radius**2 * length
     perp = mass * (3 * radius**2 + length**2) / 12
     diag = np.full(3, perp)
