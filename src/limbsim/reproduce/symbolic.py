@@ -13,6 +13,7 @@ to zero and the others renamed (ZZ1 -> ZZR1), which is exact because
 from __future__ import annotations
 
 import re
+from collections import Counter
 
 import sympy as sp
 
@@ -130,6 +131,11 @@ def _in_base_parameters(expr: sp.Expr, base) -> sp.Expr:
     return group_trig(expr.xreplace(zero).xreplace(rename))
 
 
+def _frame_numbers(base) -> list[int]:
+    """Frame number of each base parameter (the digits its name ends with)."""
+    return [int(re.search(r"\d+$", name).group()) for name in base.base_names]
+
+
 def _terms(expr: sp.Expr) -> set:
     return set(sp.Add.make_args(expr)) - {sp.Integer(0)}
 
@@ -187,11 +193,7 @@ def run(ctx: ReportContext) -> Section:
                                                 _thesis(text, shift)))
 
     ctx.progress("symbolic: base-parameter counts")
-    per_finger = {}
-    for name in base.base_names:
-        j = int(re.search(r"\d+$", name).group())
-        finger = hand.description.frames[j - 1].name.split("_")[0]
-        per_finger[finger] = per_finger.get(finger, 0) + 1
+    per_finger = Counter(hand.description.frames[j - 1].name.split("_")[0] for j in _frame_numbers(base))
     for finger, count in TABLE_1_2.items():
         comparisons.append(Comparison(f"hand9 {finger} finger: number of base parameters", f"Table 1.2: {count}",
                                       str(per_finger.get(finger, 0)), per_finger.get(finger, 0) == count))
@@ -208,10 +210,7 @@ def run(ctx: ReportContext) -> Section:
         arm_base = base_parameters(arm, states=states)
         rows = [line.split() for line in TABLE_3_1.strip().splitlines()]
         thesis_rows = {int(r[0]): sum(v != "0" for v in r[1:]) for r in rows}
-        ours_rows: dict[int, int] = {}
-        for name in arm_base.base_names:
-            j = int(re.search(r"\d+$", name).group())
-            ours_rows[j] = ours_rows.get(j, 0) + 1
+        ours_rows = Counter(_frame_numbers(arm_base))
         thesis_total = sum(thesis_rows.values())
         comparisons.append(Comparison("arm15: number of base parameters", f"Table 3.1: {thesis_total} entries",
                                       f"{arm_base.rank} (Khalil's rules: {khalil_rule_count(arm)})",
