@@ -161,7 +161,7 @@ def train(
     from ..emg.hand_link import BAND_GRIPS
 
     for e in result.run.decoding.events:
-        events.add_row(f"{e.time_s:.3f}", e.kind, str(e.band), BAND_GRIPS[e.band - 1] if e.band <= 4 else "")
+        events.add_row(f"{e.time_s:.3f}", e.kind, str(e.band), BAND_GRIPS[e.band - 1] if e.band <= len(BAND_GRIPS) else "")
     console.print(events)
     if result.score is not None:
         s = result.score

@@ -57,7 +57,7 @@ def symbolic(
     with console.status(f"generating {what} of {r.name}"):
         program, model = build_program(r, what, symbolic_lengths=(fmt == "latex"))
         if fmt == "latex":
-            text = latex_program(program, model.trig_values(), labels=_labels(program, model, what))
+            text = latex_program(program, model.trig_values(), labels=_labels(model, what))
         else:
             program = program.with_cse() if cse else program
             text = ("import numpy as np\n\n\n" + python_source(program)) if fmt == "python" else c_source(program)
@@ -71,7 +71,7 @@ def symbolic(
         console.print(f"wrote {out} ({len(program.assignments)} intermediates)")
 
 
-def _labels(program, model, what: str) -> list[str]:
+def _labels(model, what: str) -> list[str]:
     """Left-hand sides in the theses' notation: ⁰T_j(r, c), Γ_j, A_ij, Q_j."""
     joints = model.joint_numbers
     if what == "fk":
