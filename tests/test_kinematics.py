@@ -8,8 +8,7 @@ import limbsim
 
 
 def tips(robot):
-    children = {f.antecedent for f in robot.description.frames}
-    return [f.name for f in robot.description.frames if f.name not in children]
+    return list(robot.description.leaves)
 
 
 def fd_twist_world_aligned(robot, q, frame, h=1e-6):
@@ -148,3 +147,7 @@ def test_printed_theta3_formula_is_wrong():
         assert not np.isclose(np.cos(np.arctan2(np.sqrt(1 - c * c), c * c)), c)
         assert np.isclose(np.cos(np.arctan2(np.sqrt(1 - c * c), c)), c)
     assert np.sqrt(4 - 0.5**2) > 1  # the index's printed √(4 − C²) exceeds 1: no sine is that large
+
+
+def test_leaves_are_the_fingertips(robot):
+    assert set(robot.description.leaves) == {"middle_tip", "index_tip", "thumb_tip"}

@@ -86,6 +86,10 @@ class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
         The zero configuration (all joint variables 0).
     viscous, coulomb : (n,) ndarray
         Friction coefficients Fv, Fs.
+    has_friction : bool
+        True when any Fv or Fs is non-zero.
+    rotor_inertia : (n,) ndarray
+        Actuator inertias Ia [kg·m²].
     """
 
     def __init__(self, description: RobotDescription):
@@ -105,7 +109,7 @@ class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
         self._frame_ids = {name: self.model.getFrameId(name) for name in self.frame_names}
         self._shape = (self.n,)
         # Friction terms are skipped entirely on frictionless robots (the theses' models).
-        self._has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
+        self.has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
 
     @property
     def name(self) -> str:

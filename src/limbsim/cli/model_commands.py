@@ -63,8 +63,7 @@ def fk(
             fail(f"--q: {r.name} has {r.n} joints ({', '.join(r.joint_names)}), got {qv.size} values")
         if degrees:
             qv = np.radians(qv)
-    children = {f.antecedent for f in r.description.frames}
-    names = frame or [f.name for f in r.description.frames if f.name not in children]
+    names = frame or list(r.description.leaves)
     for name in names:
         if name not in r.frame_names:
             fail(f"--frame: unknown frame {name!r}; frames are {r.frame_names}")

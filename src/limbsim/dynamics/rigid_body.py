@@ -89,7 +89,7 @@ class RigidBodyDynamics:
             except (TypeError, ValueError):
                 tau = None
             if tau is not None and finite_sum_of_squares(tau):
-                return tau + self.friction_torque(qd) if self._has_friction else tau
+                return tau + self.friction_torque(qd) if self.has_friction else tau
         q, qd, qdd = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(qdd, "qdd")
         if f_ext:
             tau = pin.rnea(self.model, self.data, q, qd, qdd, self._joint_forces(q, f_ext))
@@ -118,7 +118,7 @@ class RigidBodyDynamics:
         ValueError
             Naming the argument that has the wrong shape or a NaN/inf entry.
         """
-        if not f_ext and not self._has_friction:
+        if not f_ext and not self.has_friction:
             try:
                 qdd = pin.aba(self.model, self.data, q, qd, tau)
             except (TypeError, ValueError):

@@ -165,6 +165,12 @@ class RobotDescription:
         """The moving frames, in the order of the joint vector q."""
         return tuple(f for f in self.frames if f.is_joint)
 
+    @property
+    def leaves(self) -> tuple[str, ...]:
+        """Names of the frames no other frame hangs from (the fingertips), in tree order."""
+        parents = {f.antecedent for f in self.frames}
+        return tuple(f.name for f in self.frames if f.name not in parents)
+
     def frame(self, name: str) -> Frame:
         """The frame called `name`; raises ValueError naming the known frames."""
         for f in self.frames:
