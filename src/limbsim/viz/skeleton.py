@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
+from .save import save_figure  # noqa: E402
 
 __all__ = ["draw_robot", "plot_poses"]
 
@@ -91,7 +91,4 @@ def plot_poses(robot, configurations: Sequence, labels: Sequence[str], path: str
     ax.set_zlabel("z [m]")
     ax.set_title(title or robot.name)
     ax.legend(loc="upper left", fontsize=8)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight", format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, bbox_inches="tight")
