@@ -226,7 +226,7 @@ class ExplicitForceControl(Controller):
             f_m = self.sensor(t, q, qd).force
             error = f_r - f_m
             self._integrate(error, dt)
-            f = base + kp * error + self._integral_term() + self._derivative(error, dt)
+            f = base + kp * error + self._integral + self._derivative(error, dt)
         else:
             # The estimate F̂ = M f depends on the command f itself: solve (I + K_fp M) f = b + K_fp f_r.
             f = np.empty((self.k, 3))
@@ -243,14 +243,11 @@ class ExplicitForceControl(Controller):
         if self.compensate_gravity:
             tau = tau + pin.computeGeneralizedGravity(self.model.model, self.model.data, q)
         self.last_command, self.last_measured, self.last_reference = f, np.asarray(f_m, float).copy(), f_r
-        return self.saturate(np.asarray(tau, float).copy())
+        return self.saturate(tau)
 
     def _integrate(self, error: np.ndarray, dt: float) -> None:
         if self.law in ("I", "PI"):
             self._integral += self.gate[:, None] * self.kfi * error * dt
-
-    def _integral_term(self) -> np.ndarray:
-        return self._integral if self.law in ("I", "PI") else 0.0
 
     def _derivative(self, error: np.ndarray, dt: float):
         previous, self._previous_error = self._previous_error, error
