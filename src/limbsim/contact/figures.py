@@ -6,8 +6,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_path
-
 __all__ = ["plot_run", "plot_force_errors"]
 
 _AXES = "xyz"
@@ -23,10 +21,9 @@ def _pyplot():
 
 
 def _save(fig, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110)
-    _pyplot().close(fig)
-    return Path(path)
+    from ..viz.save import save_figure   # matplotlib is imported only when a figure is drawn
+
+    return save_figure(fig, path)
 
 
 def _shade_phases(ax, supervisor) -> None:

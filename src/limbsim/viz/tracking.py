@@ -15,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
 from ..sim.result import SimulationResult  # noqa: E402
+from .save import save_figure  # noqa: E402
 
 __all__ = ["joint_groups", "plot_references", "plot_errors", "plot_torques", "save_standard_figures",
            "plot_error_comparison"]
@@ -48,10 +48,7 @@ def _grid(count: int, title: str):
 
 def _save(fig, path: str | Path) -> Path:
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path)
 
 
 def _group_panels(result: SimulationResult, path: str | Path, title: str, ylabel: str, plot_joint,
