@@ -73,7 +73,7 @@ class _Plant:
     def __init__(self, robot: Robot, coulomb_velocity: float):
         self.robot, self.model, self.data = robot, robot.model, robot.data
         self.viscous, self.coulomb = robot.viscous.copy(), robot.coulomb.copy()
-        self.has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
+        self.has_friction = robot.has_friction
         self.v_c = coulomb_velocity
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, f_ext=None) -> np.ndarray:
@@ -206,7 +206,7 @@ def simulate(
     q = q_ref[0].copy() if q0 is None else _state(q0, n, "q0")
     qd = qd_ref[0].copy() if qd0 is None else _state(qd0, n, "qd0")
 
-    if integrator == "rk4" and (robot.viscous.any() or robot.coulomb.any()):
+    if integrator == "rk4" and robot.has_friction:
         # Friction is a damper of rate λ_j ≈ (Fv_j + Fs_j / v_c)·(A⁻¹)_jj on each joint; explicit RK4 is
         # stable for h·λ < 2.78, and light phalanges make λ large: shorten the step to h·λ ≤ 2.
         rate_bound = float(np.max((robot.viscous + robot.coulomb / coulomb_velocity)
