@@ -10,6 +10,7 @@ import typer
 from rich.table import Table
 
 from ..io import atomic_path, atomic_write_text
+from ..viz.save import save_figure
 from .common import console, fail
 from .main import app
 
@@ -173,9 +174,7 @@ def simulate_command(
         a2.set_ylabel("motor voltage [V]")
         a2.set_xlabel("t [s]")
         fig.suptitle(f"{d.name}, friction x{friction:g}")
-        with atomic_path(out / "response.png") as tmp:
-            fig.savefig(tmp, format="png", dpi=110)
-        plt.close(fig)
+        save_figure(fig, out / "response.png")
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     except OSError as exc:
         fail(f"--out {out}: {exc.strerror or exc}")

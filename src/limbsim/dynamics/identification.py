@@ -375,7 +375,7 @@ def plot_validation(path, robot, t, measured, predicted) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import atomic_path
+    from ..viz.save import save_figure
 
     cols = 3
     rows = int(np.ceil(robot.n / cols))
@@ -393,6 +393,4 @@ def plot_validation(path, robot, t, measured, predicted) -> None:
         ax.set_xlabel("t [s]")
     fig.suptitle(f"{robot.name}: validation torques on a fresh excitation")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=90, format="png")
-    plt.close(fig)
+    save_figure(fig, path, dpi=90)

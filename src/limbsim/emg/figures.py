@@ -17,7 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
+from ..viz.save import save_figure  # noqa: E402
 from .level import LevelConfig  # noqa: E402
 from .pipeline import LevelRun  # noqa: E402
 from .recording import Recording  # noqa: E402
@@ -27,11 +27,6 @@ __all__ = ["plot_raw", "plot_envelope", "plot_decoded", "plot_hand", "plot_grips
 _BAND_COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
-def _save(fig, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return Path(path)
 
 
 def _shade_intent(ax, recording: Recording) -> None:
@@ -56,7 +51,7 @@ def plot_raw(recording: Recording, path: Path) -> Path:
     axes[0, 0].set_title(f"Raw EMG — {recording.source} ({recording.sample_rate:g} Hz); shaded: intended band")
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_envelope(recording: Recording, run: LevelRun, config: LevelConfig, path: Path) -> Path:
@@ -85,7 +80,7 @@ def plot_envelope(recording: Recording, run: LevelRun, config: LevelConfig, path
                  "dashed red: release)")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_decoded(recording: Recording, run: LevelRun, path: Path, grip_names: tuple[str, ...]) -> Path:
@@ -103,7 +98,7 @@ def plot_decoded(recording: Recording, run: LevelRun, path: Path, grip_names: tu
     ax.set_title("Decoded grips against the intent")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_hand(t, q, joint_names, events, onsets, path: Path) -> Path:
@@ -120,7 +115,7 @@ def plot_hand(t, q, joint_names, events, onsets, path: Path) -> Path:
     ax.set_title("Simulated hand9 (computed torque, seed 000 Table 2.2): dashed = decision, solid = motion onset")
     ax.legend(ncol=5, fontsize=7, loc="upper left")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_grips(robot, band_grips: tuple[str, ...], path: Path) -> Path:
@@ -143,4 +138,4 @@ def plot_grips(robot, band_grips: tuple[str, ...], path: Path) -> Path:
         ax.set_zticks([])
     fig.suptitle("Grips selected by the bands (blue middle, green index, red thumb)")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)

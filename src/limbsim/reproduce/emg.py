@@ -27,7 +27,7 @@ from ..emg.level import LevelConfig  # noqa: E402
 from ..emg.pipeline import run_level_decoder  # noqa: E402
 from ..emg.scoring import score_trials  # noqa: E402
 from ..emg.synthetic import level_session  # noqa: E402
-from ..io import atomic_path  # noqa: E402
+from ..viz.save import save_figure  # noqa: E402
 from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
 
 SNRS_DB = (20.0, 15.0, 10.0, 5.0)
@@ -64,9 +64,7 @@ def _figure(results, path) -> None:
     a2.legend(fontsize=8)
     fig.suptitle("Four-band level decoder on synthetic EMG (dwell 0.5 s)")
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def run(ctx: ReportContext) -> Section:

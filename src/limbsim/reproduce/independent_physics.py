@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
+from ..viz.save import save_figure  # noqa: E402
 from ..robot import load  # noqa: E402
 from ..sim.mujoco_scenes import grasp_metrics, make_scene  # noqa: E402
 from ..sim.mujoco_sim import inverse_dynamics_agreement, trajectory_agreement  # noqa: E402
@@ -138,9 +138,7 @@ def _time_plot(ctx: ReportContext, scene, record) -> tuple[str, str]:
         ax1.text(0.5 * (start + end), ax1.get_ylim()[1], name, ha="center", va="bottom", fontsize=7)
     fig.tight_layout()
     name = f"mujoco_{scene.name}.png"
-    with atomic_path(ctx.out_dir / name) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, ctx.out_dir / name)
     return name, f"{scene.name}: object height, fingertip touch force and tracking error by phase"
 
 
