@@ -144,7 +144,7 @@ def identify(
         relative_rms_error, simulate_measurements, weighted_least_squares,
     )
 
-    friction = bool(np.any(r.viscous) or np.any(r.coulomb))
+    friction = r.has_friction
     if physical and friction:
         fail("--physical: the physically consistent estimate does not handle friction, and this robot has some")
     rng = np.random.default_rng(seed)
