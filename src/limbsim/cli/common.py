@@ -19,6 +19,12 @@ def fail(message: str, code: int = 2) -> NoReturn:
     raise typer.Exit(code)
 
 
+def require_choice(option: str, value: str, choices) -> None:
+    """Exit cleanly, naming `option`, unless `value` is one of `choices`."""
+    if value not in choices:
+        fail(f"{option}: expected one of {', '.join(choices)}, got {value!r}")
+
+
 def load_robot(name_or_path: str):
     """`limbsim.load`, turning bad files and names into a clean exit."""
     try:

@@ -12,7 +12,7 @@ from rich.table import Table
 from ..control.computed_torque import LAWS
 from ..control.presets import CONTROLLERS, HOLD_TIME, MOVE_TIME, position_setup
 from ..sim import INTEGRATORS, SimulationDiverged, simulate
-from .common import console, fail, load_robot
+from .common import console, fail, load_robot, require_choice
 from .main import app
 
 
@@ -31,12 +31,9 @@ def track(
 ) -> None:
     """Track the thesis's set-points (Tables 2.1–2.2 / 3.2–3.3) and report the errors."""
     r = load_robot(robot)
-    if controller not in CONTROLLERS:
-        fail(f"--controller: expected one of {', '.join(CONTROLLERS)}, got {controller!r}")
-    if law not in LAWS:
-        fail(f"--law: expected one of {', '.join(LAWS)}, got {law!r}")
-    if integrator not in INTEGRATORS:
-        fail(f"--integrator: expected one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    require_choice("--controller", controller, CONTROLLERS)
+    require_choice("--law", law, LAWS)
+    require_choice("--integrator", integrator, INTEGRATORS)
     if not (np.isfinite(duration) and duration > 0):
         fail(f"--duration: must be a positive number of seconds, got {duration}")
     if move_time is None:

@@ -9,7 +9,7 @@ import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .common import console, fail, load_robot
+from .common import console, fail, load_robot, require_choice
 from .main import app
 
 SCHEMES = ("explicit", "estimated", "hybrid", "supervised")
@@ -33,12 +33,9 @@ def grasp(
     r = load_robot(robot)
     if r.name != "hand9":
         fail(f"robot: the grasp scenes are built for hand9, got {r.name!r}")
-    if scheme not in SCHEMES:
-        fail(f"--scheme: expected one of {', '.join(SCHEMES)}, got {scheme!r}")
-    if obj not in OBJECTS:
-        fail(f"--object: expected one of {', '.join(OBJECTS)}, got {obj!r}")
-    if grip not in GRIP_FINGERS:
-        fail(f"--grip: expected one of {', '.join(GRIP_FINGERS)}, got {grip!r}")
+    require_choice("--scheme", scheme, SCHEMES)
+    require_choice("--object", obj, OBJECTS)
+    require_choice("--grip", grip, GRIP_FINGERS)
     if force is not None and not (np.isfinite(force) and 0 < force <= 20):
         fail(f"--force: must be in (0, 20] N, got {force}")
     with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console) as bar:

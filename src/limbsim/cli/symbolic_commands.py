@@ -11,7 +11,7 @@ from rich.progress import Progress
 from rich.table import Table
 
 from ..io import atomic_write_text
-from .common import console, fail, load_robot
+from .common import console, fail, load_robot, require_choice
 from .main import app
 
 _WHAT = ("fk", "jacobian", "dynamics", "mass", "gravity")
@@ -46,10 +46,8 @@ def symbolic(
     Python and C use the description's numbers. Inputs: q, qd, qdd (per joint,
     frame-numbered), p (13 standard parameters per joint), g (gravity, world).
     """
-    if what not in _WHAT:
-        fail(f"--what: expected one of {', '.join(_WHAT)}, got {what!r}")
-    if fmt not in _FORMATS:
-        fail(f"--format: expected one of {', '.join(_FORMATS)}, got {fmt!r}")
+    require_choice("--what", what, _WHAT)
+    require_choice("--format", fmt, _FORMATS)
     r = load_robot(robot)
     from ..symbolic import c_source, python_source
     from ..symbolic.latex import latex_program
