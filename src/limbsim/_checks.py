@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["as_vector", "as_array", "finite_sum_of_squares"]
+__all__ = ["as_vector", "as_array", "checked_vector"]
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
@@ -15,38 +15,54 @@ def as_vector(value, n: int, name: str) -> np.ndarray:
     Raises
     ------
     ValueError
-        Naming `name` when the shape is wrong or an entry is NaN or infinite.
+        Naming `name` when `value` is not numeric, the shape is wrong, or an
+        entry is NaN or infinite.
     """
-    x = np.asarray(value, dtype=float)
+    x = _as_float_array(value, name)
     if x.shape != (n,):
         raise ValueError(f"{name} must have shape ({n},), got {x.shape}")
-    # One dot product is the cheapest finiteness test: NaN or inf anywhere propagates.
-    if not np.isfinite(x @ x):
-        if np.all(np.isfinite(x)):  # overflow of huge but finite entries
-            return x
+    if not np.isfinite(x).all():
         raise ValueError(f"{name} contains NaN or infinite entries: {x}")
     return x
 
 
 def as_array(value, shape: tuple[int, ...], name: str) -> np.ndarray:
     """`value` as a finite float array of the given shape; ValueError naming `name` otherwise."""
-    x = np.asarray(value, dtype=float)
+    x = _as_float_array(value, name)
     if x.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {x.shape}")
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         raise ValueError(f"{name} contains NaN or infinite entries")
     return x
 
 
-def finite_sum_of_squares(x) -> bool:
-    """Hot-path test: `x` is an array whose entries are all finite.
-
-    One dot product (about 0.3 µs) instead of ``np.isfinite(x).all()`` (about
-    1 µs): a NaN or inf anywhere makes the sum of squares non-finite. False for
-    anything that is not an array, and for huge finite entries whose squares
-    overflow; callers then take the slow path, :func:`as_vector`, which decides.
-    """
+def _as_float_array(value, name: str) -> np.ndarray:
     try:
-        return math.isfinite(x.dot(x))
-    except (AttributeError, TypeError, ValueError):
-        return False
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers, got {value!r}") from None
+
+
+_FLOAT64 = np.dtype(np.float64)
+
+
+def _checked_vector_python(value, n: int, name: str) -> np.ndarray:
+    """:func:`checked_vector` in Python, for an install built without a C compiler.
+
+    Its fast test costs about 0.4 µs against the C version's 0.05 µs (both in
+    benchmarks/RESULTS.md): a NaN or inf anywhere makes the sum non-finite
+    (Python floats overflow to inf without a warning). Huge finite entries
+    whose sum overflows go to :func:`as_vector`, which accepts them.
+    """
+    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == _FLOAT64 \
+            and math.isfinite(sum(value.tolist())):
+        return value
+    return as_vector(value, n, name)
+
+
+try:
+    # checked_vector(value, n, name): `value` itself when it is a finite float64 (n,) ndarray,
+    # else as_vector(value, n, name). Robot's hot path (src/limbsim/_finite.c).
+    from ._finite import checked_vector
+except ImportError:
+    checked_vector = _checked_vector_python

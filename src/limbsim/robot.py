@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ._checks import as_vector
 from .dynamics.rigid_body import RigidBodyDynamics
 from .kinematics.forward import ForwardKinematics
 from .kinematics.inverse import InverseKinematics
@@ -107,7 +106,6 @@ class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
         self.coulomb = np.array([f.coulomb for f in joints])
         self.rotor_inertia = np.array([f.rotor_inertia for f in joints])
         self._frame_ids = {name: self.model.getFrameId(name) for name in self.frame_names}
-        self._shape = (self.n,)
         # Friction terms are skipped entirely on frictionless robots (the theses' models).
         self.has_friction = bool(np.any(self.viscous) or np.any(self.coulomb))
 
@@ -118,15 +116,6 @@ class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
     def copy(self) -> "Robot":
         """A Robot sharing the description but with its own model and data."""
         return Robot(self.description)
-
-    def _vector(self, value, name: str) -> np.ndarray:
-        """`value` as a finite (n,) vector; the hot path is one shape test and one dot product."""
-        try:
-            if value.shape == self._shape and math.isfinite(value.dot(value)):
-                return value
-        except (AttributeError, TypeError, ValueError):
-            pass
-        return as_vector(value, self.n, name)
 
     def frame_id(self, frame: str) -> int:
         """Pinocchio frame index of a frame name; ValueError naming the known frames."""

@@ -42,6 +42,7 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
+from .._checks import checked_vector
 from ..dynamics.rigid_body import PointForce
 from .points import ContactPoint
 from .reading import ForceReading
@@ -160,7 +161,7 @@ class ContactModel:
 
     def states(self, q, qd) -> list[ContactState]:
         """Every (point, surface) pair in contact at state (q, q̇), with its forces."""
-        q, qd = self.robot._vector(q, "q"), self.robot._vector(qd, "qd")
+        q, qd = checked_vector(q, self.robot.n, "q"), checked_vector(qd, self.robot.n, "qd")
         positions = self._positions(q)
         hits = []
         for s_index, surface in enumerate(self.surfaces):
@@ -192,7 +193,7 @@ class ContactModel:
 
     def potential_energy(self, q) -> float:
         """Energy stored in the contact springs, ``Σ ½ k δ²`` [J]."""
-        q = self.robot._vector(q, "q")
+        q = checked_vector(q, self.robot.n, "q")
         return sum(0.5 * self.stiffness * s.penetration ** 2 for s in self.states(q, np.zeros_like(q)))
 
     def reading(self, q, qd, names: Sequence[str]) -> ForceReading:

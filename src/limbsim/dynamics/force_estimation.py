@@ -35,7 +35,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .._checks import as_array
+from .._checks import as_array, checked_vector
 from .rigid_body import PointForce
 
 __all__ = ["jacobian_transpose_torque", "stacked_jacobian", "ForceEstimate", "estimate_forces", "estimation_map",
@@ -66,7 +66,7 @@ def jacobian_transpose_torque(robot, q, forces: Sequence[PointForce]) -> np.ndar
     >>> tau[:3].round(6).tolist()      # 1 N along −y at the tip, fingers straight: lever arms 123, 66, 27 mm
     [0.123, 0.066, 0.027]
     """
-    q = robot._vector(q, "q")
+    q = checked_vector(q, robot.n, "q")
     tau = np.zeros(robot.n)
     for k, pf in enumerate(forces):
         f = as_array(pf.force, (3,), f"forces[{k}].force")
@@ -76,13 +76,13 @@ def jacobian_transpose_torque(robot, q, forces: Sequence[PointForce]) -> np.ndar
 
 def finger_joints(robot, q, frame: str, point=(0.0, 0.0, 0.0), tol: float = 1e-12) -> np.ndarray:
     """Indices of the joints that move a point (the non-zero columns of its Jacobian); (m,) int."""
-    J = robot.point_jacobian(robot._vector(q, "q"), frame, point)
+    J = robot.point_jacobian(checked_vector(q, robot.n, "q"), frame, point)
     return np.flatnonzero(np.linalg.norm(J, axis=0) > tol)
 
 
 def stacked_jacobian(robot, q, points: Sequence[tuple[str, Sequence[float]]], joints) -> np.ndarray:
     """``[J_1 ; … ; J_k]`` restricted to `joints`: (3k, m), so that ``τ_joints = Jᵀ [F_1; …; F_k]``."""
-    q = robot._vector(q, "q")
+    q = checked_vector(q, robot.n, "q")
     return np.vstack([robot.point_jacobian(q, frame, point)[:, joints] for frame, point in points])
 
 
@@ -158,8 +158,8 @@ def estimate_forces(robot, q, tau, points: Sequence[tuple[str, Sequence[float]]]
     >>> est.force.round(6).tolist(), est.unobservable.round(6).tolist()   # f_x cannot be seen (eq 2.47)
     ([[0.0, -1.0, 0.5]], [[1.0, 0.0, 0.0]])
     """
-    q = robot._vector(q, "q")
-    tau = robot._vector(np.asarray(tau, float), "tau")
+    q = checked_vector(q, robot.n, "q")
+    tau = checked_vector(np.asarray(tau, float), robot.n, "tau")
     if not (np.isfinite(damping) and damping >= 0):
         raise ValueError(f"damping must be >= 0, got {damping}")
     points = [(frame, as_array(point, (3,), f"points[{k}] point")) for k, (frame, point) in enumerate(points)]
@@ -198,7 +198,7 @@ def estimation_map(robot, q, frame: str, point=(0.0, 0.0, 0.0), joints=None, dam
     >>> np.diag(M).round(9).tolist()
     [0.0, 1.0, 1.0]
     """
-    q = robot._vector(q, "q")
+    q = checked_vector(q, robot.n, "q")
     point = as_array(point, (3,), "point")
     if joints is None:
         joints = finger_joints(robot, q, frame, point)

@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .._checks import as_array, finite_sum_of_squares
+from .._checks import as_array, checked_vector
 
 __all__ = ["PointForce", "RigidBodyDynamics"]
 
@@ -51,7 +51,7 @@ class RigidBodyDynamics:
 
     def friction_torque(self, qd) -> np.ndarray:
         """Joint friction ``Fv q̇ + Fs sign(q̇)`` [N·m or N] (seed 000 eq 1.36)."""
-        qd = self._vector(qd, "qd")
+        qd = checked_vector(qd, self.n, "qd")
         return self.viscous * qd + self.coulomb * np.sign(qd)
 
     def inverse_dynamics(self, q, qd, qdd, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
@@ -82,20 +82,13 @@ class RigidBodyDynamics:
         >>> bool(np.allclose(hand.inverse_dynamics(q, 0 * q, 0 * q), hand.gravity(q)))
         True
         """
-        if not f_ext:
-            # Hot path: Pinocchio checks sizes, and a NaN or inf in any input reaches τ.
-            try:
-                tau = pin.rnea(self.model, self.data, q, qd, qdd)
-            except (TypeError, ValueError):
-                tau = None
-            if tau is not None and finite_sum_of_squares(tau):
-                return tau + self.friction_torque(qd) if self.has_friction else tau
-        q, qd, qdd = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(qdd, "qdd")
+        n = self.n
+        q, qd, qdd = checked_vector(q, n, "q"), checked_vector(qd, n, "qd"), checked_vector(qdd, n, "qdd")
         if f_ext:
             tau = pin.rnea(self.model, self.data, q, qd, qdd, self._joint_forces(q, f_ext))
         else:
             tau = pin.rnea(self.model, self.data, q, qd, qdd)
-        return tau + self.friction_torque(qd)
+        return tau + self.friction_torque(qd) if self.has_friction else tau
 
     def forward_dynamics(self, q, qd, tau, f_ext: Sequence[PointForce] | None = None) -> np.ndarray:
         """Joint accelerations under torques `tau` (articulated-body algorithm, ABA).
@@ -118,35 +111,30 @@ class RigidBodyDynamics:
         ValueError
             Naming the argument that has the wrong shape or a NaN/inf entry.
         """
-        if not f_ext and not self.has_friction:
-            try:
-                qdd = pin.aba(self.model, self.data, q, qd, tau)
-            except (TypeError, ValueError):
-                qdd = None
-            if qdd is not None and finite_sum_of_squares(qdd):
-                return qdd
-        q, qd, tau = self._vector(q, "q"), self._vector(qd, "qd"), self._vector(tau, "tau")
-        tau_net = tau - self.friction_torque(qd)
+        n = self.n
+        q, qd, tau = checked_vector(q, n, "q"), checked_vector(qd, n, "qd"), checked_vector(tau, n, "tau")
+        if self.has_friction:
+            tau = tau - self.friction_torque(qd)
         if f_ext:
-            return pin.aba(self.model, self.data, q, qd, tau_net, self._joint_forces(q, f_ext))
-        return pin.aba(self.model, self.data, q, qd, tau_net)
+            return pin.aba(self.model, self.data, q, qd, tau, self._joint_forces(q, f_ext))
+        return pin.aba(self.model, self.data, q, qd, tau)
 
     def mass_matrix(self, q) -> np.ndarray:
         """Inertia matrix A(q) of seed 000 eq 1.36, rotor inertias included; (n, n), symmetric."""
-        return pin.crba(self.model, self.data, self._vector(q, "q"))
+        return pin.crba(self.model, self.data, checked_vector(q, self.n, "q"))
 
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q) (seed 000 Q of eq 1.38); (n,)."""
-        return pin.computeGeneralizedGravity(self.model, self.data, self._vector(q, "q"))
+        return pin.computeGeneralizedGravity(self.model, self.data, checked_vector(q, self.n, "q"))
 
     def nonlinear_effects(self, q, qd) -> np.ndarray:
         """``C(q, q̇) q̇ + g(q) + friction(q̇)``, so that ``τ = M q̈ + nonlinear_effects``; (n,)."""
-        q, qd = self._vector(q, "q"), self._vector(qd, "qd")
+        q, qd = checked_vector(q, self.n, "q"), checked_vector(qd, self.n, "qd")
         return pin.nonLinearEffects(self.model, self.data, q, qd) + self.friction_torque(qd)
 
     def coriolis_matrix(self, q, qd) -> np.ndarray:
         """Coriolis and centrifugal matrix C(q, q̇) with Ṁ − 2C skew-symmetric; (n, n)."""
-        q, qd = self._vector(q, "q"), self._vector(qd, "qd")
+        q, qd = checked_vector(q, self.n, "q"), checked_vector(qd, self.n, "qd")
         return pin.computeCoriolisMatrix(self.model, self.data, q, qd)
 
     def _joint_forces(self, q: np.ndarray, f_ext: Sequence[PointForce]) -> list:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .._checks import as_array
+from .._checks import as_array, checked_vector
 
 __all__ = ["ForwardKinematics", "REFERENCES"]
 
@@ -47,14 +47,14 @@ class ForwardKinematics:
         >>> hand.frame_pose(hand.q_zero, "middle_tip")[:3, 3].round(3)
         array([0.   , 0.   , 0.123])
         """
-        q = self._vector(q, "q")
+        q = checked_vector(q, self.n, "q")
         fid = self.frame_id(frame)
         pin.forwardKinematics(self.model, self.data, q)
         return pin.updateFramePlacement(self.model, self.data, fid).homogeneous
 
     def frame_poses(self, q) -> dict[str, np.ndarray]:
         """Poses of every frame in the world, ``{name: (4, 4) ndarray}``."""
-        q = self._vector(q, "q")
+        q = checked_vector(q, self.n, "q")
         pin.framesForwardKinematics(self.model, self.data, q)
         return {name: self.data.oMf[fid].homogeneous for name, fid in self._frame_ids.items()}
 
@@ -81,7 +81,7 @@ class ForwardKinematics:
         (6, n) ndarray
             Rows 0–2 linear velocity [m/s per unit q̇], rows 3–5 angular [rad/s].
         """
-        q = self._vector(q, "q")
+        q = checked_vector(q, self.n, "q")
         try:
             ref = REFERENCES[reference]
         except KeyError:
@@ -108,7 +108,7 @@ class ForwardKinematics:
         (3, n) ndarray
             Linear velocity of the point in world axes.
         """
-        q = self._vector(q, "q")
+        q = checked_vector(q, self.n, "q")
         point = as_array(point, (3,), "point")
         fid = self.frame_id(frame)
         J = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
