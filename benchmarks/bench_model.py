@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 import limbsim
+from limbsim import _checks
 from limbsim.models.urdf import export_urdf
 
 from _results import per_call, write_section
@@ -23,6 +24,13 @@ from _results import per_call, write_section
 
 #: Per robot: max |τ_RTB − τ_limbsim| without gravity and rotor inertia [N·m].
 AGREEMENT: dict[str, float] = {}
+
+
+def check_costs(n: int = 9) -> tuple[float, float]:
+    """Time of the argument check every call makes [s]: the C extension, then its Python fallback."""
+    q = np.linspace(-1.0, 1.0, n)
+    return (per_call(lambda: _checks.checked_vector(q, n, "q"), number=20000),
+            per_call(lambda: _checks._checked_vector_python(q, n, "q"), number=20000))
 
 
 def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
@@ -93,6 +101,11 @@ def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
 def main() -> None:
     rng = np.random.default_rng(0)
     rows = bench_robot("hand9", rng) + bench_robot("arm15", rng)
+    t_c, t_py = check_costs()
+    built = _checks.checked_vector is not _checks._checked_vector_python
+    kin = [t_raw for _, label, _, t_raw, _ in rows if label in ("frame_pose", "jacobian")]
+    print(f"argument check of one (9,) vector: {t_c * 1e9:.0f} ns in use "
+          f"({'C extension' if built else 'C extension NOT built: Python fallback'}), Python fallback {t_py * 1e9:.0f} ns")
     lines = [
         "## bench_model: model evaluation (`python benchmarks/bench_model.py`)",
         "",
@@ -106,11 +119,24 @@ def main() -> None:
     for name, label, t_ours, t_raw, t_rtb in rows:
         lines.append(f"| {name} | `{label}` | {t_ours * 1e6:.2f} | {t_raw * 1e6:.2f} | {t_ours / t_raw:.2f} | "
                      f"{t_rtb * 1e6:.1f} | {t_rtb / t_ours:.0f} |")
+    worst = max(rows, key=lambda r: r[2] / r[3])
+    least_rtb = min((r for r in rows if r[1] == "inverse_dynamics"), key=lambda r: r[4] / r[2])
+    verdict = lambda ok: "met" if ok else "NOT met"
+    lines += ["", f"Targets: limbsim/raw ≤ 1.5 for every call: {verdict(worst[2] / worst[3] <= 1.5)} "
+              f"(worst {worst[2] / worst[3]:.2f}, {worst[0]} `{worst[1]}`); RTB/limbsim ≥ 20 for inverse dynamics: "
+              f"{verdict(least_rtb[4] / least_rtb[2] >= 20)} (least {least_rtb[4] / least_rtb[2]:.0f}, {least_rtb[0]})."]
     lines += ["", "Sanity check of the peer (same state, gravity and rotor inertia removed): max |τ_RTB − τ_limbsim| = "
               + ", ".join(f"{k} {v:.1e} N·m" for k, v in AGREEMENT.items())
               + ". The URDF read back by Pinocchio agrees with limbsim to 1e-9 (tests/test_urdf.py); where RTB "
               "differs it reads the same URDF differently, so its timings are of a model of the same size, "
-              "not always of identical numbers."]
+              "not always of identical numbers.",
+              "",
+              "Every limbsim call checks each array argument (shape (n,), all entries finite) before Pinocchio sees "
+              f"it, against {min(kin) * 1e6:.2f}–{max(kin) * 1e6:.2f} µs for a raw kinematic call above. "
+              + (f"This run used the C extension `limbsim._finite`: {t_c * 1e9:.0f} ns a check, against "
+                 f"{t_py * 1e9:.0f} ns for its pure-Python fallback." if built else
+                 f"The C extension `limbsim._finite` was not built (no C compiler at install): this run used the "
+                 f"pure-Python fallback, {t_py * 1e9:.0f} ns a check.")]
     write_section("bench_model", "\n".join(lines))
 
 
