@@ -2,6 +2,8 @@
 
 import importlib.util
 import shutil
+import sysconfig
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,8 +42,12 @@ def _outcome(check, value):
     return "ok", out.tolist(), out
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler: the Python fallback is in use")
+CAN_COMPILE = shutil.which("cc") is not None and Path(sysconfig.get_paths()["include"], "Python.h").is_file()
+
+
+@pytest.mark.skipif(not CAN_COMPILE, reason="no C compiler or Python headers: the Python fallback is in use")
 def test_extension_is_built_and_used():
+    """Where the install could compile, Robot's calls use the C check (benchmarks/RESULTS.md times both)."""
     assert importlib.util.find_spec("limbsim._finite") is not None
     assert _checks.checked_vector is not _checks._checked_vector_python
 
