@@ -207,6 +207,8 @@ def test_cli_kinematics_and_bad_weights(tmp_path):
     assert res.exit_code == 0 and "22.615" in res.output
     res = runner.invoke(app, ["finger", "design", "--weights", str(tmp_path / "missing.toml")])
     assert res.exit_code == 2 and "no such weights file" in " ".join(res.output.split())
+    res = runner.invoke(app, ["finger", "simulate", "--out", str(tmp_path / "sim"), "--reference", "0"])
+    assert res.exit_code == 2 and "--reference" in res.output and "Traceback" not in res.output
 
 
 def test_reproduce_section_quick(tmp_path):

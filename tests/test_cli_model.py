@@ -26,6 +26,21 @@ def test_fk_rejects_wrong_count_naming_the_option():
     assert "--q" in result.output and "9 joints" in result.output
 
 
+def test_fk_rejects_a_non_finite_position():
+    result = runner.invoke(app, ["fk", "hand9", "--q", "0,0,nan,0,0,0,0,0,0"])
+    assert result.exit_code == 2
+    assert "--q" in result.output and "finite" in result.output and "Traceback" not in result.output
+
+
+def test_errors_keep_the_toml_table_names(tmp_path):
+    """Rich must not read [robot] or [[frame]] in a message as markup and drop them."""
+    bad = tmp_path / "bad.toml"
+    bad.write_text("x = 1\n")
+    result = runner.invoke(app, ["info", str(bad)])
+    assert result.exit_code == 2
+    assert "[robot]: section is missing" in result.output and "[[frame]]" in result.output
+
+
 def test_unknown_robot_is_a_clean_error():
     result = runner.invoke(app, ["info", "hand10"])
     assert result.exit_code == 2

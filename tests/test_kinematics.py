@@ -151,3 +151,9 @@ def test_printed_theta3_formula_is_wrong():
 
 def test_leaves_are_the_fingertips(robot):
     assert set(robot.description.leaves) == {"middle_tip", "index_tip", "thumb_tip"}
+
+
+def test_random_configuration_takes_a_seed_and_stays_within_limits(robot):
+    q = robot.random_configuration(7)
+    np.testing.assert_array_equal(q, robot.random_configuration(np.random.default_rng(7)))
+    assert np.all((robot.q_min <= q) & (q <= robot.q_max))

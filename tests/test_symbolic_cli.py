@@ -48,6 +48,8 @@ def test_symbolic_c_file_compiles(tmp_path):
     (["symbolic", "no_such_robot"], "no_such_robot"),
     (["baseparams", "hand9", "--states", "0"], "--states"),
     (["identify", "hand9", "--out", "x", "--noise", "-1"], "--noise"),
+    (["identify", "hand9", "--out", "x", "--noise", "nan"], "--noise"),
+    (["identify", "hand9", "--out", "x", "--prior-scale", "nan"], "--prior-scale"),
 ])
 def test_bad_arguments_are_named(args, word):
     res = runner.invoke(app, args)

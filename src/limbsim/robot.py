@@ -131,10 +131,12 @@ class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
         except ValueError:
             raise ValueError(f"unknown joint {joint!r}; joints are {self.joint_names}") from None
 
-    def random_configuration(self, rng: np.random.Generator | None = None) -> np.ndarray:
-        """A configuration drawn uniformly within the joint limits; (n,)."""
-        rng = np.random.default_rng() if rng is None else rng
-        return rng.uniform(self.q_min, self.q_max)
+    def random_configuration(self, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """A configuration drawn uniformly within the joint limits; (n,).
+
+        `rng` is a NumPy Generator, a seed, or None for fresh entropy.
+        """
+        return np.random.default_rng(rng).uniform(self.q_min, self.q_max)
 
     def parameter_table(self) -> list[dict]:
         """The Khalil–Kleinfinger table: one row per frame, angles in degrees."""

@@ -144,6 +144,9 @@ def simulate_command(
         fail(f"--friction must be positive, got {friction}")
     if not t_end > 0:
         fail(f"--t-end must be positive, got {t_end}")
+    if not (np.isfinite(reference) and reference != 0):
+        fail(f"--reference must be a non-zero slider position [m] (overshoot and settling are relative to it), "
+             f"got {reference}")
     with console.status("designing the controller"):
         d = tuned_design(evaluate_nonlinear=False) if controller == "hinf" else design_pid(evaluate_nonlinear=False)
     try:

@@ -61,6 +61,8 @@ def fk(
             fail(f"--q: expected {r.n} comma-separated numbers, got {q!r}")
         if qv.shape != (r.n,):
             fail(f"--q: {r.name} has {r.n} joints ({', '.join(r.joint_names)}), got {qv.size} values")
+        if not np.isfinite(qv).all():
+            fail(f"--q: every joint position must be finite, got {q!r}")
         if degrees:
             qv = np.radians(qv)
     names = frame or list(r.description.leaves)

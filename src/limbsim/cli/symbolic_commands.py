@@ -129,9 +129,9 @@ def identify(
     seed: int = typer.Option(0, "--seed", help="Random seed."),
 ) -> None:
     """Identify ROBOT's base parameters from simulated noisy torques and validate on a fresh trajectory."""
-    if noise < 0:
+    if not noise >= 0:  # written so that NaN fails too
         fail(f"--noise must be >= 0, got {noise}")
-    if prior_scale <= 0:
+    if not prior_scale > 0:
         fail(f"--prior-scale must be > 0, got {prior_scale}")
     if samples < 10:
         fail(f"--samples must be >= 10, got {samples}")
