@@ -1,6 +1,7 @@
 """Reference trajectories: boundary conditions, continuity, derivatives (finite differences)."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from limbsim.control.trajectory import Trajectory, hold, quintic_coefficients, rest_to_rest, through_via_points
@@ -58,3 +59,17 @@ def test_holds_outside_the_knots_and_chains_with_then():
     late = traj.evaluate(3.0)
     assert (late.q.tolist(), late.qd.tolist(), late.qdd.tolist()) == ([1.0], [0.0], [0.0])
     assert traj.evaluate(-1.0).q.tolist() == [0.0]
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: rest_to_rest([0.0, 0.0], [1.0, np.nan], 1.0), "q_start and q_goal must be finite"),
+    (lambda: rest_to_rest([0.0], [1.0, 2.0], 1.0), "same length"),
+    (lambda: rest_to_rest([0.0], [1.0], 0.0), "duration must be positive"),
+    (lambda: rest_to_rest([0.0], [1.0], np.inf), "duration must be positive"),
+    (lambda: hold([0.0, np.nan], 1.0), "^q must be finite"),
+    (lambda: through_via_points([0.0, 2.0, 1.0], [[0.0], [1.0], [2.0]]), "strictly increasing"),
+    (lambda: through_via_points([0.0, 1.0], [[0.0], [np.nan]]), "points contains NaN"),
+])
+def test_bad_trajectories_are_refused_naming_the_argument(make, message):
+    with pytest.raises(ValueError, match=message):
+        make()

@@ -226,6 +226,8 @@ def rest_to_rest(q_start, q_goal, duration: float, start: float = 0.0) -> Trajec
 def hold(q, duration: float, start: float = 0.0) -> Trajectory:
     """Stay at `q` for `duration` seconds (a constant segment)."""
     q = np.atleast_1d(np.asarray(q, float))
+    if not np.isfinite(q).all():
+        raise ValueError(f"q must be finite, got {q}")
     return rest_to_rest(q, q, duration, start)
 
 
