@@ -19,6 +19,7 @@ from limbsim.linkage.dynamics import FingerDynamics
 from limbsim.linkage.kinematics import Linkage, LoopClosureError
 from limbsim.linkage.linearise import linearise, thesis_controller, thesis_plant
 from limbsim.linkage.params import load_parameters
+from limbsim.linkage.simulate import FingerTables
 from limbsim.reproduce.cdmit import c_matches_python
 
 
@@ -108,6 +109,19 @@ def test_generalised_inertia_equals_body_by_body_kinetic_energy(vertical):
             T += 0.5 * p.inertia[j] * w * w
     S = vertical.terms(x_of_t(t)).S
     assert T == pytest.approx(0.5 * S * v * v, rel=1e-6)
+
+
+def test_simulation_tables_equal_the_pointwise_model_with_a_rotor_inertia(vertical):
+    """The batch simulator's tabulated S, S', Q_g are FingerDynamics.terms, rotor inertia included."""
+    p = vertical.params
+    params = dataclasses.replace(p, motor={**p.motor, "rotor_inertia": 2e-7})
+    tables = FingerTables(params, n=21)
+    curves = tables.curves(np.ones((1, 7)))
+    for i in (0, 7, 20):
+        t = tables.dyn.terms(tables.x[i])
+        np.testing.assert_allclose([curves["S"][0, i], curves["dS"][0, i], curves["Qg"][0, i]],
+                                   [t.S, t.dS, t.Qg], rtol=1e-12)
+    assert t.S > FingerDynamics(dataclasses.replace(params, motor=p.motor)).terms(tables.x[20]).S
 
 
 def test_passive_power_balance(vertical):
