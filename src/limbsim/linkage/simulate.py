@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..control.trajectory import rest_to_rest
 from .dynamics import FingerDynamics, dead_zone
 from .params import BODIES, FingerParameters, load_parameters
 
@@ -87,12 +88,8 @@ class SimConfig:
         t = np.asarray(t, dtype=float)
         if self.ramp_time == 0:
             return np.full_like(t, self.reference), np.zeros_like(t), np.zeros_like(t)
-        T = self.ramp_time
-        tau = np.clip(t / T, 0.0, 1.0)
-        r = self.reference * tau ** 3 * (10 - 15 * tau + 6 * tau * tau)
-        rd = self.reference * 30 * tau ** 2 * (1 - tau) ** 2 / T
-        rdd = self.reference * 60 * tau * (1 - tau) * (1 - 2 * tau) / T ** 2
-        return r, rd, rdd
+        path = rest_to_rest([0.0], [self.reference], self.ramp_time).evaluate(np.atleast_1d(t))
+        return tuple(x[:, 0].reshape(t.shape) for x in path)
 
     def __post_init__(self):
         for name in ("t_end", "Ts", "saturation", "offset_band", "disturbance_frequency"):
