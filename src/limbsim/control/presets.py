@@ -80,7 +80,8 @@ class PositionSetup:
         motion = rest_to_rest(start, self.goal, move_time)
         return motion.then(hold(self.goal, hold_time)) if hold_time > 0 else motion
 
-    def controller(self, kind: str, robot: Robot, model: Robot | None = None, law: str = "tracking") -> Controller:
+    def controller(self, kind: str, robot: Robot, model: Robot | None = None, law: str = "tracking",
+                   tau_max=None) -> Controller:
         """A controller of `kind` for `robot` with this set-up's gains.
 
         ``"ctc"`` uses Kp, Kv as they are, with `model` (default `robot`) as its
@@ -89,18 +90,19 @@ class PositionSetup:
         inertia ``1 / (A⁻¹)_jj`` at the goal (the inertia the joint feels with the
         others free; the diagonal ``A_jj`` is larger and made the 10 kHz loop
         diverge): a lone joint without gravity then has the computed-torque
-        loop's poles. The PID adds ``Ki = PID_INTEGRAL_RATE · Kp``.
+        loop's poles. The PID adds ``Ki = PID_INTEGRAL_RATE · Kp``. `tau_max` is the
+        controllers' torque saturation (:class:`~limbsim.control.base.Controller`).
         """
         if kind not in CONTROLLERS:
             raise ValueError(f"kind must be one of {CONTROLLERS}, got {kind!r}")
         model = robot if model is None else model
         if kind == "ctc":
-            return ComputedTorque(model, self.kp, self.kv, law=law)
+            return ComputedTorque(model, self.kp, self.kv, law=law, tau_max=tau_max)
         inertia = 1.0 / np.diag(np.linalg.inv(model.mass_matrix(np.clip(self.goal, robot.q_min, robot.q_max))))
         kp, kv = self.kp * inertia, self.kv * inertia
         if kind == "pid":
-            return PID(kp, kv, PID_INTEGRAL_RATE * kp, n=robot.n)
-        return PDGravity(model, kp, kv)
+            return PID(kp, kv, PID_INTEGRAL_RATE * kp, n=robot.n, tau_max=tau_max)
+        return PDGravity(model, kp, kv, tau_max=tau_max)
 
 
 def position_setup(robot: Robot) -> PositionSetup:

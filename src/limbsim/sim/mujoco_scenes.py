@@ -417,8 +417,7 @@ def arm15_glass(quick: bool = False, mass: float = 0.05, radius: float = 0.02, m
     names = ["approach", "grip", "grip", "lift", "carry", "carry", "place", "release", "release", "withdraw"]
     phases = [(name, float(t[k]), float(t[k + 1])) for k, name in enumerate(names)]
     tau_max = np.r_[np.full(6, 50.0), np.tile([0.3, 0.15, 0.08], 3)]
-    controller = setup.controller("ctc", robot, robot.copy())
-    controller.tau_max = tau_max
+    controller = setup.controller("ctc", robot, robot.copy(), tau_max=tau_max)
     plant.set_state(postures[0])
     return Scene(name="arm15_glass", robot=robot, plant=plant, controller=controller,
                  reference=piecewise_rest(t, postures), mount_reference=None, phases=phases, target="glass",
