@@ -85,3 +85,7 @@ def test_bad_arguments_raise_a_value_error_naming_them():
         GraspSupervisor(HAND, nothing, GraspPlan(), q_start=[0.0, 0.0])
     with pytest.raises(ValueError, match="slip_cooldown"):
         GraspPlan(slip_cooldown=0.0)
+    for field, value in [("kfp", -0.1), ("kfi", np.nan), ("kv", -1.0), ("friction", 0.0),
+                         ("slip_margin", 1.5), ("slip_margin", np.nan), ("slip_gain", 0.8)]:
+        with pytest.raises(ValueError, match=f"^{field} must"):
+            GraspPlan(**{field: value})

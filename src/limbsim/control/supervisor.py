@@ -132,6 +132,16 @@ class GraspPlan:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be positive, got {value}")
+        for name in ("kfp", "kfi", "kv"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be finite and >= 0, got {value}")
+        if not (np.isfinite(self.friction) and self.friction > 0):
+            raise ValueError(f"friction must be a positive coefficient μ, got {self.friction}")
+        if not (0.0 < self.slip_margin <= 1.0):
+            raise ValueError(f"slip_margin must be in (0, 1] (a fraction of the friction cone), got {self.slip_margin}")
+        if not (np.isfinite(self.slip_gain) and self.slip_gain >= 1.0):
+            raise ValueError(f"slip_gain must be >= 1 (it multiplies the force target on slip), got {self.slip_gain}")
         if not (0.0 <= self.preshape < 1.0):
             raise ValueError(f"preshape must be in [0, 1), got {self.preshape}")
         if self.force > self.force_max:
