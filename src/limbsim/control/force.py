@@ -56,7 +56,8 @@ from .base import Controller, gain_vector
 from .computed_torque import ComputedTorque
 from .trajectory import Reference, Trajectory, rest_to_rest
 
-__all__ = ["FORCE_LAWS", "ExplicitForceControl", "HybridForcePosition", "force_profile", "selection_switch"]
+__all__ = ["FORCE_LAWS", "ExplicitForceControl", "HybridForcePosition", "force_profile", "release_along",
+           "selection_switch"]
 
 #: Explicit force-control laws, eqs 2.10–2.13.
 FORCE_LAWS = ("P", "I", "PI", "PD")
@@ -256,6 +257,41 @@ class ExplicitForceControl(Controller):
         return self.kfd * (error - previous) / dt
 
 
+def release_along(A: np.ndarray, Jd: np.ndarray, q: np.ndarray, qd: np.ndarray, reference: Reference,
+                  gain: float = 1.0) -> Reference:
+    """The position set-point with one force direction handed over to the force law.
+
+    Hybrid control with a Cartesian selection ``S = I − d dᵀ`` at a contact (seed 000
+    Fig. 2.6): the set-point follows the tip along ``d`` in the dynamically consistent
+    direction ``A⁻¹ J_dᵀ / (J_d A⁻¹ J_dᵀ)``, so the position loop has no error, no
+    velocity error and no reference acceleration along ``d``: a computed-torque outer
+    loop then never accelerates the tip along ``d``, and the force law acts alone there.
+
+    Parameters
+    ----------
+    A : (n, n) ndarray
+        Mass matrix at q.
+    Jd : (n,) ndarray
+        ``dᵀ J_p``: the row of the contact point's Jacobian along the unit force direction d.
+    q, qd : (n,) ndarray
+        Measured joint positions and velocities.
+    reference : Reference
+        The position loop's set-point (q, q̇, q̈).
+    gain : float
+        1 hands the direction over fully, 0 not at all (a blend during a selection switch).
+
+    Returns
+    -------
+    Reference
+        The set-point with ``J_d (q − q_ref) = J_d (q̇ − q̇_ref) = J_d q̈_ref = 0`` at gain 1.
+    """
+    direction = np.linalg.solve(A, Jd)
+    direction /= float(Jd @ direction)
+    return Reference(reference.q + gain * direction * float(Jd @ (q - reference.q)),
+                     reference.qd + gain * direction * float(Jd @ (qd - reference.qd)),
+                     reference.qdd - gain * direction * float(Jd @ reference.qdd))
+
+
 def selection_switch(n: int, joints, switch_time: float, blend_time: float, to_force: bool = True) -> Trajectory:
     """A smooth selection schedule S(t) (diagonal, (n,)) switching `joints` between position and force.
 
@@ -350,7 +386,6 @@ class HybridForcePosition(Controller):
             return S * self.position.torque(t, q, qd, reference) + (1.0 - S) * self.force.torque(t, q, qd, reference)
         self.force.torque(t, q, qd, reference)           # advances the force law; its command f is used below
         model = self.force.model
-        q_ref, qd_ref, qdd_ref = reference.q.copy(), reference.qd.copy(), reference.qdd.copy()
         A = model.mass_matrix(q) if gate.any() else None
         pushes = np.zeros(self.n)
         for k, ((frame, point), g) in enumerate(zip(self.force.points, gate)):
@@ -359,10 +394,6 @@ class HybridForcePosition(Controller):
                 continue
             d = f_r / np.linalg.norm(f_r)
             Jd = d @ model.point_jacobian(q, frame, point)
-            direction = np.linalg.solve(A, Jd)
-            direction /= float(Jd @ direction)
-            q_ref += g * direction * float(Jd @ (q - q_ref))
-            qd_ref += g * direction * float(Jd @ (qd - qd_ref))
-            qdd_ref -= g * direction * float(Jd @ qdd_ref)
+            reference = release_along(A, Jd, q, qd, reference, g)
             pushes += g * Jd * float(d @ self.force.last_command[k])
-        return self.position.torque(t, q, qd, Reference(q_ref, qd_ref, qdd_ref)) + pushes
+        return self.position.torque(t, q, qd, reference) + pushes

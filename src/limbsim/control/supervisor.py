@@ -54,7 +54,7 @@ from ..dynamics.force_estimation import finger_joints
 from ..robot import Robot
 from .base import Controller
 from .computed_torque import ComputedTorque
-from .force import Sensor
+from .force import Sensor, release_along
 from .grips import grip_setpoint
 from .trajectory import Reference, rest_to_rest
 
@@ -265,30 +265,24 @@ class GraspSupervisor(Controller):
             forcing = reading.in_contact & (f_n > 0)  # never push where there is no contact
             self._normal[forcing] = reading.normal[forcing]
         commands = np.zeros((len(self.tips), 3))
-        q_ref, qd_ref = ref.q.copy(), ref.qd.copy()
         pushes = []
         if forcing.any():
             # Hybrid control with the Cartesian selection S = I − n nᵀ at each contact (Fig. 2.6): the
-            # computed-torque loop keeps the posture and the tangential position, and its set-point
-            # follows the tip along the normal in the dynamically consistent direction A⁻¹ Jₙᵀ mₙ
-            # (mₙ = 1 / Jₙ A⁻¹ Jₙᵀ, the tip's effective mass along n), so that its outer loop never
-            # accelerates a tip along its normal; the normal force law acts there instead.
+            # computed-torque loop keeps the posture and the tangential position; along the normal
+            # the force law acts alone (release_along).
             A = self.model.mass_matrix(q)
             for i in np.flatnonzero(forcing):
                 n = -self._normal[i]   # the finger pushes against the surface normal
                 Jn = n @ self.model.point_jacobian(q, self.tips[i], (0, 0, 0))   # (n_joints,)
-                direction = np.linalg.solve(A, Jn)
-                direction /= float(Jn @ direction)
-                q_ref += direction * float(Jn @ (q - q_ref))
-                qd_ref += direction * float(Jn @ (qd - qd_ref))
+                ref = release_along(A, Jn, q, qd, ref)
                 error = f_ref[i] - f_n[i]
                 self._integral[i] += self.plan.kfi * error * dt
                 magnitude = f_ref[i] + self.plan.kfp * error + self._integral[i] - self.plan.kv * float(Jn @ qd)
                 magnitude = max(magnitude, 0.0)   # a finger can only push
                 commands[i] = magnitude * n
                 pushes.append(Jn * magnitude)
-        q_ref = np.clip(q_ref, self.model.q_min, self.model.q_max)
-        tau = self.position.torque(t, q, qd, Reference(q_ref, qd_ref, ref.qdd))
+        q_ref = np.clip(ref.q, self.model.q_min, self.model.q_max)
+        tau = self.position.torque(t, q, qd, Reference(q_ref, ref.qd, ref.qdd))
         for push in pushes:
             tau += push
         self._record(t, q_ref, np.where(forcing, f_ref, 0.0), f_n, reading, commands, touching)
