@@ -11,7 +11,7 @@ from limbsim.dynamics.base_parameters import (
     base_parameters, khalil_rule_count, parameter_names, regressor, stacked_regressor, standard_parameters,
 )
 from limbsim.dynamics.identification import (
-    FourierExcitation, optimise_excitation, physically_consistent_estimate, predict, relative_rms_error,
+    FourierExcitation, identify_simulated, physically_consistent_estimate, predict, relative_rms_error,
     simulate_measurements, weighted_least_squares,
 )
 
@@ -91,23 +91,23 @@ def test_friction_adds_two_base_parameters_per_joint(hand9):
 @pytest.fixture(scope="module")
 def identified(robot_and_base):
     robot, base = robot_and_base
-    rng = np.random.default_rng(11)
-    excitation, condition = optimise_excitation(robot, base, samples=30, iterations=50, restarts=1, rng=rng)
-    q, qd, qdd = excitation.samples(400)
-    tau, _ = simulate_measurements(robot, q, qd, qdd, noise=0.01, rng=rng)
-    estimate = weighted_least_squares(robot, base, q, qd, qdd, tau)
-    return robot, base, excitation, condition, estimate, rng
+    steps = []
+    run = identify_simulated(robot, base, noise=0.01, samples=400, rng=np.random.default_rng(11), step=steps.append,
+                             excitation_samples=30, iterations=50, restarts=1)
+    return robot, base, run, steps
 
 
 def test_excitation_stays_within_limits(identified):
-    robot, _, excitation, condition, _, _ = identified
-    q, _, _ = excitation(np.linspace(0, 20, 2001))
+    robot, _, run, steps = identified
+    q, _, _ = run.excitation(np.linspace(0, 20, 2001))
     assert np.all(q >= robot.q_min) and np.all(q <= robot.q_max)
-    assert np.isfinite(condition) and condition >= 1
+    assert np.isfinite(run.condition) and run.condition >= 1
+    assert steps == ["optimising the excitation", "simulating measurements", "weighted least squares", "validating"]
 
 
 def test_identification_recovers_base_parameters_within_intervals(identified):
-    robot, base, _, _, estimate, _ = identified
+    robot, base, run, _ = identified
+    estimate = run.estimate
     truth = base.values(standard_parameters(robot, friction=False))
     lo, hi = estimate.interval(0.95)
     outside = int(np.sum((truth < lo) | (truth > hi)))
@@ -120,13 +120,12 @@ def test_identification_recovers_base_parameters_within_intervals(identified):
 
 
 def test_identified_model_predicts_a_fresh_trajectory(identified):
-    robot, base, _, _, estimate, rng = identified
-    fresh = FourierExcitation.random(robot, rng=rng)
-    q, qd, qdd = fresh.samples(200)
-    measured, true = simulate_measurements(robot, q, qd, qdd, noise=0.01, rng=rng)
-    predicted = predict(robot, base, estimate.values, q, qd, qdd)
-    assert relative_rms_error(predicted, measured) < 0.05
-    assert relative_rms_error(predicted, true) < 0.05
+    robot, base, run, _ = identified
+    # The validation trajectory is new: not the excitation the parameters were fitted on.
+    assert not np.allclose(run.validation.a, run.excitation.a)
+    np.testing.assert_allclose(run.predicted, predict(robot, base, run.estimate.values, run.q, run.qd, run.qdd))
+    assert run.validation_error == relative_rms_error(run.predicted, run.measured) < 0.05
+    assert relative_rms_error(run.predicted, run.true) < 0.05
 
 
 def test_physically_consistent_estimate(hand9):

@@ -138,8 +138,7 @@ def identify(
     r = load_robot(robot)
     from ..dynamics.base_parameters import base_parameters, standard_parameters
     from ..dynamics.identification import (
-        FourierExcitation, optimise_excitation, physically_consistent_estimate, plot_validation, predict,
-        relative_rms_error, simulate_measurements, weighted_least_squares,
+        identify_simulated, physically_consistent_estimate, plot_validation, predict, relative_rms_error,
     )
 
     friction = r.has_friction
@@ -149,19 +148,10 @@ def identify(
     with Progress(console=console) as progress:
         task = progress.add_task("identification", total=5 + physical)
         base = base_parameters(r, rng=rng, friction=friction)
-        progress.update(task, advance=1, description="optimising the excitation")
-        excitation, condition = optimise_excitation(r, base, iterations=iterations, rng=rng)
-        progress.update(task, advance=1, description="simulating measurements")
-        q, qd, qdd = excitation.samples(samples)
-        tau, _ = simulate_measurements(r, q, qd, qdd, noise, rng)
-        progress.update(task, advance=1, description="weighted least squares")
-        estimate = weighted_least_squares(r, base, q, qd, qdd, tau)
-        progress.update(task, advance=1, description="validating")
-        fresh = FourierExcitation.random(r, rng=rng)
-        qv, qdv, qddv = fresh.samples(samples)
-        measured, true = simulate_measurements(r, qv, qdv, qddv, noise, rng)
-        predicted = predict(r, base, estimate.values, qv, qdv, qddv)
+        run = identify_simulated(r, base, noise, samples, rng, iterations=iterations,
+                                 step=lambda name: progress.update(task, advance=1, description=name))
         progress.update(task, advance=1)
+        estimate = run.estimate
         physical_values = None
         if physical:
             progress.update(task, description="physically consistent estimate")
@@ -174,13 +164,13 @@ def identify(
     summary = {
         "robot": r.name, "noise": noise, "samples": samples, "base_parameters": base.rank,
         **({"physical_prior_scale": prior_scale} if physical else {}),
-        "condition_number": condition, "inside_95_percent": float(inside.mean()),
-        "validation_relative_rms_vs_measured": relative_rms_error(predicted, measured),
-        "validation_relative_rms_vs_noise_free": relative_rms_error(predicted, true),
+        "condition_number": run.condition, "inside_95_percent": float(inside.mean()),
+        "validation_relative_rms_vs_measured": run.validation_error,
+        "validation_relative_rms_vs_noise_free": relative_rms_error(run.predicted, run.true),
     }
     if physical:
         summary["physical_validation_relative_rms_vs_noise_free"] = relative_rms_error(
-            predict(r, base, physical_values, qv, qdv, qddv), true)
+            predict(r, base, physical_values, run.q, run.qd, run.qdd), run.true)
     rows = ["name,true,estimate,std,ci_low,ci_high,inside" + (",physical" if physical else "")]
     for k, name in enumerate(base.base_names):
         row = f"{name},{truth[k]:.10g},{estimate.values[k]:.10g},{estimate.std[k]:.4g},{lo[k]:.10g},{hi[k]:.10g},{int(inside[k])}"
@@ -189,8 +179,7 @@ def identify(
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-        plot_validation(out / "validation.png", r, np.linspace(0, 1 / fresh.frequency, samples, endpoint=False),
-                        measured, predicted)
+        plot_validation(out / "validation.png", r, run.t, run.measured, run.predicted)
     except OSError as exc:
         fail(f"--out {out}: {exc.strerror or exc}")
     table = Table(title=f"identification of {r.name}")

@@ -25,6 +25,7 @@ directions are pulled weakly toward a prior (e.g. CAD values).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import scipy.optimize
@@ -41,6 +42,8 @@ __all__ = [
     "predict",
     "plot_validation",
     "physically_consistent_estimate",
+    "SimulatedIdentification",
+    "identify_simulated",
 ]
 
 
@@ -356,6 +359,93 @@ def physically_consistent_estimate(base: BaseParameters, estimate: Estimate, pri
 
     res = scipy.optimize.least_squares(residual, theta0, jac=jacobian, method="trf", max_nfev=max_evaluations)
     return _to_chi(res.x, n)
+
+
+@dataclass(frozen=True)
+class SimulatedIdentification:
+    """Steps 1–4 run on simulated measurements (see :func:`identify_simulated`).
+
+    Attributes
+    ----------
+    excitation : FourierExcitation
+        The optimised identification trajectory.
+    condition : float
+        Condition number of its scaled base regressor.
+    estimate : Estimate
+        Weighted least-squares base parameters.
+    validation : FourierExcitation
+        The fresh trajectory the estimate is validated on.
+    t : (T,) ndarray
+        Validation sample times over one period [s].
+    q, qd, qdd : (T, n) ndarray
+        Validation states.
+    measured, true, predicted : (T, n) ndarray
+        Validation torques: noisy, noise-free, and predicted by the estimate [N·m].
+    """
+
+    excitation: FourierExcitation
+    condition: float
+    estimate: Estimate
+    validation: FourierExcitation
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    measured: np.ndarray
+    true: np.ndarray
+    predicted: np.ndarray
+
+    @property
+    def validation_error(self) -> float:
+        """Relative RMS error of the predicted against the measured validation torques."""
+        return relative_rms_error(self.predicted, self.measured)
+
+
+def identify_simulated(robot, base: BaseParameters, noise: float = 0.01, samples: int = 500,
+                       rng: np.random.Generator | None = None, step: Callable[[str], None] | None = None, *,
+                       excitation_samples: int = 60, iterations: int = 300,
+                       restarts: int = 3) -> SimulatedIdentification:
+    """Identify `robot`'s base parameters from its own simulated noisy torques, and validate.
+
+    Parameters
+    ----------
+    robot : Robot
+        Both the simulated "real" robot and the model whose parameters are identified.
+    base : BaseParameters
+    noise : float
+        Torque noise, a fraction of each joint's RMS torque (step 2).
+    samples : int
+        Measurements along one period, for identification and for validation alike.
+    rng : numpy.random.Generator, optional
+        Drives the excitation search, the noise and the validation trajectory, in that order.
+    step : callable, optional
+        Called with the name of each step as it starts (for a progress display).
+    excitation_samples, iterations, restarts : int
+        The excitation search of :func:`optimise_excitation`: states it conditions the
+        regressor on, optimiser evaluations per restart, restarts.
+
+    Returns
+    -------
+    SimulatedIdentification
+    """
+    rng = np.random.default_rng() if rng is None else rng
+    step = step or (lambda name: None)
+    step("optimising the excitation")
+    excitation, condition = optimise_excitation(robot, base, samples=excitation_samples, iterations=iterations,
+                                                restarts=restarts, rng=rng)
+    step("simulating measurements")
+    q, qd, qdd = excitation.samples(samples)
+    tau, _ = simulate_measurements(robot, q, qd, qdd, noise, rng)
+    step("weighted least squares")
+    estimate = weighted_least_squares(robot, base, q, qd, qdd, tau)
+    step("validating")
+    validation = FourierExcitation.random(robot, rng=rng)
+    t = np.linspace(0, 1 / validation.frequency, samples, endpoint=False)
+    qv, qdv, qddv = validation(t)
+    measured, true = simulate_measurements(robot, qv, qdv, qddv, noise, rng)
+    predicted = predict(robot, base, estimate.values, qv, qdv, qddv)
+    return SimulatedIdentification(excitation, condition, estimate, validation, t, qv, qdv, qddv,
+                                   measured, true, predicted)
 
 
 def plot_validation(path, robot, t, measured, predicted) -> None:

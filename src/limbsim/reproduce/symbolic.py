@@ -15,16 +15,12 @@ from __future__ import annotations
 import re
 from collections import Counter
 
+import numpy as np
 import sympy as sp
 
 from .. import load
-import numpy as np
-
 from ..dynamics.base_parameters import base_parameters, khalil_rule_count, standard_parameters
-from ..dynamics.identification import (
-    FourierExcitation, optimise_excitation, plot_validation, predict, relative_rms_error, simulate_measurements,
-    weighted_least_squares,
-)
+from ..dynamics.identification import identify_simulated, plot_validation
 from ..symbolic import SymbolicModel, closed_form, gravity_program, group_trig, mass_matrix_program
 from .report import Comparison, ReportContext, Section
 
@@ -258,31 +254,21 @@ def run(ctx: ReportContext) -> Section:
 
 def _identification(robot, base, ctx: ReportContext):
     """Identify the base parameters from simulated torques with 1 % noise; validate on a fresh trajectory."""
-    rng = np.random.default_rng(2010)
-    samples = 200 if ctx.quick else 500
-    excitation, condition = optimise_excitation(robot, base, samples=30 if ctx.quick else 60,
-                                                iterations=60 if ctx.quick else 300, restarts=1 if ctx.quick else 3,
-                                                rng=rng)
-    q, qd, qdd = excitation.samples(samples)
-    tau, _ = simulate_measurements(robot, q, qd, qdd, 0.01, rng)
-    estimate = weighted_least_squares(robot, base, q, qd, qdd, tau)
+    quick = ctx.quick
+    run = identify_simulated(robot, base, noise=0.01, samples=200 if quick else 500, rng=np.random.default_rng(2010),
+                             excitation_samples=30 if quick else 60, iterations=60 if quick else 300,
+                             restarts=1 if quick else 3)
     truth = base.values(standard_parameters(robot, friction=False))
-    lo, hi = estimate.interval(0.95)
+    lo, hi = run.estimate.interval(0.95)
     inside = int(np.sum((truth >= lo) & (truth <= hi)))
-    fresh = FourierExcitation.random(robot, rng=rng)
-    t = np.linspace(0, 1 / fresh.frequency, samples, endpoint=False)
-    qv, qdv, qddv = fresh(t)
-    measured, true = simulate_measurements(robot, qv, qdv, qddv, 0.01, rng)
-    predicted = predict(robot, base, estimate.values, qv, qdv, qddv)
-    error = relative_rms_error(predicted, measured)
     none = "— (seed 002 §3.1 names identification as a use of the base parameters; no result)"
     rows = [
-        Comparison("hand9 excitation: condition number of the scaled base regressor", none, f"{condition:.3g}"),
+        Comparison("hand9 excitation: condition number of the scaled base regressor", none, f"{run.condition:.3g}"),
         Comparison("hand9, 1 % noise: true base parameters inside their 95 % intervals", none,
                    f"{inside} of {base.rank}", None, "about 1 in 20 falls outside by chance"),
         Comparison("hand9, 1 % noise: validation relative RMS torque error (fresh trajectory)", none,
-                   f"{100 * error:.2f} %", None, "target below 5 %"),
+                   f"{100 * run.validation_error:.2f} %", None, "target below 5 %"),
     ]
     name = "symbolic_identification_hand9.png"
-    plot_validation(ctx.out_dir / name, robot, t, measured, predicted)
+    plot_validation(ctx.out_dir / name, robot, run.t, run.measured, run.predicted)
     return rows, (name, "hand9: measured (1 % noise) and identified-model torques on a fresh excitation")
