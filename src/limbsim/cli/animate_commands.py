@@ -5,9 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from .common import console, fail
+from .common import console, fail, progress_bar
 from .main import app
 
 
@@ -48,9 +47,7 @@ def animate(
     except RuntimeError as exc:
         fail(str(exc), code=1)
 
-    columns = (TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-               TimeElapsedColumn())
-    with Progress(*columns, console=console) as bar:
+    with progress_bar() as bar:
         phases = []
         if scene is not None:
             built = make_scene(scene, quick=quick)

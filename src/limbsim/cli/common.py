@@ -7,6 +7,7 @@ from typing import NoReturn
 import typer
 from rich.console import Console
 from rich.markup import escape
+from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
 from .. import ModelFileError, load
 
@@ -19,6 +20,18 @@ def fail(message: str, code: int = 2) -> NoReturn:
     # Escaped: messages quote TOML tables such as [robot] and [[frame]], which rich would take for markup.
     err_console.print(f"[bold red]error:[/] {escape(message)}", highlight=False)
     raise typer.Exit(code)
+
+
+def progress_bar() -> Progress:
+    """Progress display of a run that reports its fraction done: step, bar, percentage, time elapsed."""
+    return Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                    TimeElapsedColumn(), console=console)
+
+
+def progress_spinner(transient: bool = False) -> Progress:
+    """Progress display of a run that reports its current step by name: spinner, step, time elapsed."""
+    return Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
+                    transient=transient)
 
 
 def require_choice(option: str, value: str, choices) -> None:

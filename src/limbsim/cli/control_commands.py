@@ -6,13 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from ..control.computed_torque import LAWS
 from ..control.presets import CONTROLLERS, HOLD_TIME, MOVE_TIME, position_setup
 from ..sim import INTEGRATORS, SimulationDiverged, simulate
-from .common import console, fail, load_robot, require_choice
+from .common import console, fail, load_robot, progress_bar, require_choice
 from .main import app
 
 
@@ -53,7 +52,7 @@ def track(
     ctrl = setup.controller(controller, r, law=law)
     console.print(f"{r.name}: {controller} ({setup.source}), {duration:g} s at "
                   f"{'continuous control' if rate == 0 else f'{rate:g} Hz'}, integrator {integrator}")
-    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console) as bar:
+    with progress_bar() as bar:
         task = bar.add_task("simulating", total=1.0)
         try:
             result = simulate(r, ctrl, trajectory, duration, control_rate=rate or None, integrator=integrator,

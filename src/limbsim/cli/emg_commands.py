@@ -9,11 +9,10 @@ from pathlib import Path
 import numpy as np
 import typer
 from rich.live import Live
-from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 from rich.table import Table
 from rich.text import Text
 
-from .common import console, fail
+from .common import console, fail, progress_spinner
 from .main import app
 
 emg_app = typer.Typer(help="Myoelectric intent: the level-based trainer and synthetic EMG.", no_args_is_help=True)
@@ -142,8 +141,7 @@ def train(
         except (RecordingError, ValueError) as exc:
             fail(f"--rest/--mvc: {exc}")
     error = None
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console,
-                  transient=True) as bar:
+    with progress_spinner(transient=True) as bar:
         task = bar.add_task("trainer", total=None)
         try:
             result = run_trainer(recording, out, levels, rest_s=rest_s, mvc_s=mvc_s, trials=trials,

@@ -6,10 +6,9 @@ from pathlib import Path
 
 import numpy as np
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .common import console, fail, load_robot, require_choice
+from .common import console, fail, load_robot, progress_bar, require_choice
 from .main import app
 
 SCHEMES = ("explicit", "estimated", "hybrid", "supervised")
@@ -38,7 +37,7 @@ def grasp(
     require_choice("--grip", grip, GRIP_FINGERS)
     if force is not None and not (np.isfinite(force) and 0 < force <= 20):
         fail(f"--force: must be in (0, 20] N, got {force}")
-    with Progress(TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(), console=console) as bar:
+    with progress_bar() as bar:
         task = bar.add_task(f"simulating {scheme}", total=1.0)
         progress = lambda fraction: bar.update(task, completed=fraction)  # noqa: E731
         if scheme == "supervised":

@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import typer
-from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
 from ..reproduce import SECTIONS, write_report
-from .common import console, fail
+from .common import console, fail, progress_spinner
 from .main import app
 
 
@@ -25,7 +24,7 @@ def reproduce(
         if unknown:
             fail(f"--only: unknown section(s) {unknown}; sections are {list(SECTIONS)}")
         chosen = {k: SECTIONS[k] for k in only}
-    with Progress(SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn(), console=console) as bar:
+    with progress_spinner() as bar:
         task = bar.add_task("reproduce", total=None)
         report, sections = write_report(out, chosen, progress=lambda m: bar.update(task, description=m), quick=quick)
     failed = [s.title for s in sections if s.error]

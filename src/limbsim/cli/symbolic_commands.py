@@ -7,11 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import typer
-from rich.progress import Progress
 from rich.table import Table
 
 from ..io import atomic_write_text
-from .common import console, fail, load_robot, require_choice
+from .common import console, fail, load_robot, progress_bar, require_choice
 from .main import app
 
 _WHAT = ("fk", "jacobian", "dynamics", "mass", "gravity")
@@ -145,7 +144,7 @@ def identify(
     if physical and friction:
         fail("--physical: the physically consistent estimate does not handle friction, and this robot has some")
     rng = np.random.default_rng(seed)
-    with Progress(console=console) as progress:
+    with progress_bar() as progress:
         task = progress.add_task("identification", total=5 + physical)
         base = base_parameters(r, rng=rng, friction=friction)
         run = identify_simulated(r, base, noise, samples, rng, iterations=iterations,
