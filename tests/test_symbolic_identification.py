@@ -128,6 +128,21 @@ def test_identified_model_predicts_a_fresh_trajectory(identified):
     assert relative_rms_error(run.predicted, run.true) < 0.05
 
 
+def test_log_cholesky_coordinates_round_trip_with_their_jacobian(robot_and_base):
+    """χ → θ → χ (Pinocchio's LogCholeskyParameters one way, our inverse the other) and dχ/dθ by differences."""
+    from limbsim.dynamics.identification import _to_chi, _to_theta
+
+    robot, _ = robot_and_base
+    chi = standard_parameters(robot, friction=False)
+    theta = _to_theta(chi, robot.n)
+    back, jac = _to_chi(theta, robot.n, jacobian=True)
+    np.testing.assert_allclose(back, chi, atol=1e-11)  # the 1e-12 regularisation of P
+    h = 1e-6
+    fd = np.column_stack([(_to_chi(theta + h * e, robot.n) - _to_chi(theta - h * e, robot.n)) / (2 * h)
+                          for e in np.eye(theta.size)])
+    np.testing.assert_allclose(jac, fd, atol=1e-8 * np.abs(jac).max())
+
+
 def test_physically_consistent_estimate(hand9):
     base = base_parameters(hand9, states=80)
     rng = np.random.default_rng(12)

@@ -16,7 +16,8 @@ The steps of Khalil & Dombre (2002, ch. 12) and Swevers et al. (1997):
 4. **Validation**: the estimate predicts the torques of a fresh excitation.
 
 Optionally the standard parameters are estimated *physically consistent*: each
-link's pseudo-inertia matrix is written as ``L Lᵀ`` (log-Cholesky), which keeps
+link's pseudo-inertia matrix is written as ``U Uᵀ`` in Pinocchio's log-Cholesky
+coordinates (``pin.LogCholeskyParameters``, Rucker & Wensing 2022), which keeps
 masses positive and inertia tensors positive definite and satisfying the
 triangle inequality, and rotor inertias as ``exp``; the unidentifiable
 directions are pulled weakly toward a prior (e.g. CAD values).
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+import pinocchio as pin
 import scipy.optimize
 
 from .base_parameters import BaseParameters, regressor
@@ -259,57 +261,44 @@ def predict(robot, base: BaseParameters, values, q, qd, qdd) -> np.ndarray:
 
 # -- physically consistent estimate ------------------------------------------------------
 
-def _pseudo_inertia(chi10: np.ndarray) -> np.ndarray:
-    """4×4 pseudo-inertia [[Σ, h], [hᵀ, m]] of one link (Σ = tr(I)/2·1 − I about the origin)."""
-    xx, xy, xz, yy, yz, zz, mx, my, mz, m = chi10
-    inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
-    out = np.zeros((4, 4))
-    out[:3, :3] = np.trace(inertia) / 2 * np.eye(3) - inertia
-    out[:3, 3] = out[3, :3] = (mx, my, mz)
-    out[3, 3] = m
-    return out
-
-
-def _from_pseudo(P: np.ndarray) -> np.ndarray:
-    sigma = P[:3, :3]
-    inertia = np.trace(sigma) * np.eye(3) - sigma
-    return np.array([inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1], inertia[1, 2], inertia[2, 2],
-                     P[0, 3], P[1, 3], P[2, 3], P[3, 3]])
-
-
-_TRIL = np.tril_indices(4)
+#: Pinocchio's dynamic parameters (m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz) in limbsim's
+#: (Khalil) order XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M; both take the inertia about the link frame.
+_FROM_PIN = np.array([4, 5, 7, 6, 8, 9, 1, 2, 3, 0])
+_TO_PIN = np.argsort(_FROM_PIN)
 
 
 def _to_theta(chi: np.ndarray, n: int) -> np.ndarray:
+    """Log-Cholesky coordinates (Pinocchio's LogCholeskyParameters) and log rotor inertia of each link.
+
+    Pinocchio maps θ to a pseudo-inertia P = U Uᵀ with U = e^α [[e^d1, s12, s13, t1],
+    [0, e^d2, s23, t2], [0, 0, e^d3, t3], [0, 0, 0, 1]] but not back: the upper-triangular
+    factor U is the Cholesky factor of P with rows and columns reversed.
+    """
+    flip = np.eye(4)[::-1]
     out = []
     for j in range(n):
         block = chi[11 * j: 11 * (j + 1)]
-        P = _pseudo_inertia(block[:10]) + 1e-12 * np.eye(4)
-        L = np.linalg.cholesky(P)
-        L[np.diag_indices(4)] = np.log(np.diag(L))
-        out += list(L[_TRIL]) + [np.log(max(block[10], 1e-14))]
+        P = pin.PseudoInertia.FromDynamicParameters(block[:10][_TO_PIN]).toMatrix() + 1e-12 * np.eye(4)
+        U = flip @ np.linalg.cholesky(flip @ P @ flip) @ flip
+        scale = U[3, 3]
+        d = np.log(np.diag(U)[:3] / scale)
+        V = U / scale
+        out += [np.log(scale), *d, V[0, 1], V[1, 2], V[0, 2], *V[:3, 3], np.log(max(block[10], 1e-14))]
     return np.array(out)
 
 
 def _to_chi(theta: np.ndarray, n: int, jacobian: bool = False):
     """Standard parameters of log-Cholesky coordinates, and optionally dχ/dθ (block diagonal)."""
-    per = len(_TRIL[0]) + 1
     chi = np.zeros(11 * n)
-    jac = np.zeros((11 * n, per * n)) if jacobian else None
+    jac = np.zeros((11 * n, 11 * n)) if jacobian else None
     for j in range(n):
-        t = theta[per * j: per * (j + 1)]
-        L = np.zeros((4, 4))
-        L[_TRIL] = t[:-1]
-        L[np.diag_indices(4)] = np.exp(np.diag(L))
-        chi[11 * j: 11 * j + 10] = _from_pseudo(L @ L.T)
-        chi[11 * j + 10] = np.exp(t[-1])
+        t = theta[11 * j: 11 * (j + 1)]
+        link = pin.LogCholeskyParameters(t[:10])
+        chi[11 * j: 11 * j + 10] = link.toDynamicParameters()[_FROM_PIN]
+        chi[11 * j + 10] = np.exp(t[10])
         if jacobian:
-            for k, (a, b) in enumerate(zip(*_TRIL)):
-                dL = np.zeros((4, 4))
-                dL[a, b] = L[a, b] if a == b else 1.0  # d exp(t)/dt = exp(t) on the diagonal
-                dP = dL @ L.T + L @ dL.T
-                jac[11 * j: 11 * j + 10, per * j + k] = _from_pseudo(dP)  # linear in P
-            jac[11 * j + 10, per * j + per - 1] = chi[11 * j + 10]
+            jac[11 * j: 11 * j + 10, 11 * j: 11 * j + 10] = link.calculateJacobian()[_FROM_PIN]
+            jac[11 * j + 10, 11 * j + 10] = chi[11 * j + 10]
     return (chi, jac) if jacobian else chi
 
 
