@@ -10,7 +10,12 @@ __all__ = ["as_vector", "as_array", "checked_vector"]
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
-    """`value` as a finite float vector of shape (n,).
+    """`value` as a finite float vector of shape (n,): :func:`as_array` with shape ``(n,)``."""
+    return as_array(value, (n,), name)
+
+
+def as_array(value, shape: tuple[int, ...], name: str) -> np.ndarray:
+    """`value` as a finite float array of the given shape.
 
     Raises
     ------
@@ -19,20 +24,10 @@ def as_vector(value, n: int, name: str) -> np.ndarray:
         entry is NaN or infinite.
     """
     x = _as_float_array(value, name)
-    if x.shape != (n,):
-        raise ValueError(f"{name} must have shape ({n},), got {x.shape}")
-    if not np.isfinite(x).all():
-        raise ValueError(f"{name} contains NaN or infinite entries: {x}")
-    return x
-
-
-def as_array(value, shape: tuple[int, ...], name: str) -> np.ndarray:
-    """`value` as a finite float array of the given shape; ValueError naming `name` otherwise."""
-    x = _as_float_array(value, name)
     if x.shape != shape:
         raise ValueError(f"{name} must have shape {shape}, got {x.shape}")
     if not np.isfinite(x).all():
-        raise ValueError(f"{name} contains NaN or infinite entries")
+        raise ValueError(f"{name} contains NaN or infinite entries: {x}")
     return x
 
 
