@@ -110,3 +110,19 @@ def test_smallest_motor_and_user_catalogue(tmp_path):
     path.write_text("name,diameter_mm\nx,3\n")
     with pytest.raises(ValueError, match="columns missing"):
         read_catalogue(path)
+
+
+def test_parallel_axis_and_mass_properties_reject_bad_shapes_and_nan():
+    # A (3,) inertia_com used to broadcast against the Steiner term; NaN mass slipped past `mass < 0`.
+    with pytest.raises(ValueError, match="inertia_com"):
+        parallel_axis([1.0, 2.0, 3.0], 1.0, [0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="offset"):
+        parallel_axis(np.eye(3), 1.0, [0.0, 1.0])
+    with pytest.raises(ValueError, match="mass"):
+        parallel_axis(np.eye(3), float("nan"), [0.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="com"):
+        MassProperties(1.0, [0.0, 0.0], np.eye(3))
+    with pytest.raises(ValueError, match="inertia"):
+        MassProperties(1.0, [0.0, 0.0, 0.0], [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="com"):
+        MassProperties(1.0, [0.0, float("nan"), 0.0], np.eye(3))

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._checks import as_array
+
 __all__ = ["MassProperties", "solid_cylinder", "solid_box", "solid_sphere", "parallel_axis"]
 
 
@@ -42,12 +44,13 @@ def parallel_axis(inertia_com, mass: float, offset) -> np.ndarray:
     >>> np.diag(I).tolist()
     [0.5, 0.0, 0.5]
     """
-    if mass < 0:
+    # Written so that NaN fails too (NaN < 0 is False).
+    if not (mass >= 0):
         raise ValueError(f"mass must be >= 0, got {mass}")
-    d = np.asarray(offset, float)
-    if d.shape != (3,):
-        raise ValueError(f"offset must have shape (3,), got {d.shape}")
-    return np.asarray(inertia_com, float) + mass * (d @ d * np.eye(3) - np.outer(d, d))
+    # A (3,) or scalar inertia_com would broadcast against the (3, 3) Steiner term without an error.
+    I_c = as_array(inertia_com, (3, 3), "inertia_com")
+    d = as_array(offset, (3,), "offset")
+    return I_c + mass * (d @ d * np.eye(3) - np.outer(d, d))
 
 
 @dataclass(frozen=True)
@@ -78,8 +81,8 @@ class MassProperties:
     inertia: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "com", np.asarray(self.com, float).reshape(3))
-        object.__setattr__(self, "inertia", np.asarray(self.inertia, float).reshape(3, 3))
+        object.__setattr__(self, "com", as_array(self.com, (3,), "com"))
+        object.__setattr__(self, "inertia", as_array(self.inertia, (3, 3), "inertia"))
         if not self.mass >= 0:
             raise ValueError(f"mass must be >= 0, got {self.mass}")
 
