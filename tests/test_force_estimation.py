@@ -88,3 +88,8 @@ def test_estimation_map_is_the_projection_for_planar_fingers():
     M = estimation_map(HAND, q, "index_tip", damping=0.0)
     assert M == pytest.approx(np.diag([0.0, 1.0, 1.0]), abs=1e-9)
     assert estimation_map(HAND, q, "thumb_tip", damping=0.0) == pytest.approx(np.eye(3), abs=1e-9)
+
+
+def test_estimate_rejects_a_non_numeric_tau_naming_it():
+    with pytest.raises(ValueError, match="tau must be an array of numbers"):
+        estimate_forces(HAND, HAND.q_zero, "abc", [("middle_tip", (0, 0, 0))])

@@ -159,7 +159,7 @@ def estimate_forces(robot, q, tau, points: Sequence[tuple[str, Sequence[float]]]
     ([[0.0, -1.0, 0.5]], [[1.0, 0.0, 0.0]])
     """
     q = checked_vector(q, robot.n, "q")
-    tau = checked_vector(np.asarray(tau, float), robot.n, "tau")
+    tau = checked_vector(tau, robot.n, "tau")
     if not (np.isfinite(damping) and damping >= 0):
         raise ValueError(f"damping must be >= 0, got {damping}")
     points = [(frame, as_array(point, (3,), f"points[{k}] point")) for k, (frame, point) in enumerate(points)]
