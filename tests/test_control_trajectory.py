@@ -69,6 +69,9 @@ def test_holds_outside_the_knots_and_chains_with_then():
     (lambda: hold([0.0, np.nan], 1.0), "^q must be finite"),
     (lambda: through_via_points([0.0, 2.0, 1.0], [[0.0], [1.0], [2.0]]), "strictly increasing"),
     (lambda: through_via_points([0.0, 1.0], [[0.0], [np.nan]]), "points contains NaN"),
+    (lambda: rest_to_rest([0.0], [1.0], 1.0, start=np.nan), "knots must be at least two finite"),
+    (lambda: rest_to_rest([0.0], [1.0], 1.0, start=np.inf), "knots must be at least two finite"),
+    (lambda: Trajectory(np.array([0.0, 1.0]), np.full((1, 6, 1), np.nan)), "coefficients contains NaN"),
 ])
 def test_bad_trajectories_are_refused_naming_the_argument(make, message):
     with pytest.raises(ValueError, match=message):

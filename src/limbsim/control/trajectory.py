@@ -92,6 +92,12 @@ class Trajectory:
         Increasing knot times [s]; segment i spans ``knots[i]..knots[i+1]``.
     coefficients : (k, 6, n) ndarray
         Quintic coefficients of each segment in its local time ``t − knots[i]``.
+
+    Raises
+    ------
+    ValueError
+        If the knots are not finite and strictly increasing, or the coefficients
+        have the wrong shape or a NaN or infinite entry.
     """
 
     knots: np.ndarray
@@ -100,10 +106,13 @@ class Trajectory:
     def __post_init__(self):
         knots = np.asarray(self.knots, float)
         coeffs = np.asarray(self.coefficients, float)
-        if knots.ndim != 1 or knots.size < 2 or np.any(np.diff(knots) <= 0):
-            raise ValueError(f"knots must be at least two strictly increasing times, got {knots}")
+        # NaN compares False with everything, so it would pass the ordering test and evaluate to NaN silently.
+        if knots.ndim != 1 or knots.size < 2 or not np.all(np.isfinite(knots)) or np.any(np.diff(knots) <= 0):
+            raise ValueError(f"knots must be at least two finite, strictly increasing times, got {knots}")
         if coeffs.ndim != 3 or coeffs.shape[:2] != (knots.size - 1, 6):
             raise ValueError(f"coefficients must have shape ({knots.size - 1}, 6, n), got {coeffs.shape}")
+        if not np.all(np.isfinite(coeffs)):
+            raise ValueError("coefficients contains NaN or infinite entries")
         object.__setattr__(self, "knots", knots)
         object.__setattr__(self, "coefficients", coeffs)
 
