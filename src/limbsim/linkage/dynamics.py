@@ -171,14 +171,6 @@ class FingerDynamics:
         t = self.terms(x2)
         return 0.5 * t.S * v * v + t.V
 
-    def kinetic_energy_bodies(self, pose: LinkagePose, v: float) -> dict[int, float]:
-        """Kinetic energy of each body, ½·m·|v_G|² + ½·I·ω² with v_G = H·v, ω = k·v [J]."""
-        out = {}
-        for j, t in self.body_terms(pose).items():
-            rot = 0.0 if j == 2 else self.params.inertia[j]
-            out[j] = 0.5 * (self.params.mass[j] * t["HH"] + rot * t["kk"]) * v * v
-        return out
-
     def voltage_form(self, x2: float) -> dict[str, float]:
         """The equation divided by the force per volt, in the form of the thesis's eq 3.5.9:
 
