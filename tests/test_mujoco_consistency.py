@@ -3,7 +3,7 @@
 The MJCF export is checked against the Pinocchio model it is derived from by
 quantities MuJoCo computes itself: body poses (its own kinematics), inverse
 dynamics (``mj_inverse``, its own recursive algorithm) and trajectories under
-the same controller (its RK4 against SciPy's DOP853 on ``Robot.forward_dynamics``).
+the same controller (its RK4 against SciPy's DOP853 in ``limbsim.sim.simulate``).
 """
 
 import mujoco
@@ -16,7 +16,8 @@ from limbsim.control.pd_gravity import PDGravity
 from limbsim.control.trajectory import rest_to_rest
 from limbsim.models.mjcf import ContactSettings, Mount, SceneObject, build_mujoco_model, fingertips, robot_mjcf
 from limbsim.sim.mujoco_sim import (CoSimulation, MujocoPlant, consistency_model, inverse_dynamics_agreement,
-                                    pinocchio_zoh_trajectory, trajectory_agreement)
+                                    trajectory_agreement)
+from limbsim.sim.simulator import simulate
 
 
 def test_body_poses_match_pinocchio_frames(robot, rng):
@@ -75,10 +76,11 @@ def test_mismatched_models_do_not_agree(hand9):
     plant = MujocoPlant(heavier, consistency_model(heavier))
     q0 = 0.5 * (hand9.q_min + hand9.q_max)
     plant.set_state(q0)
-    reference = rest_to_rest(q0, q0 + 0.2, duration=0.4).evaluate
+    trajectory = rest_to_rest(q0, q0 + 0.2, duration=0.4)
     gains = dict(kp=np.diag(hand9.mass_matrix(q0)) * 900, kv=np.diag(hand9.mass_matrix(q0)) * 60)
-    mj = CoSimulation(plant, PDGravity(hand9.copy(), **gains), reference, 1e-3).run(0.5)
-    pin_q = pinocchio_zoh_trajectory(hand9, PDGravity(hand9.copy(), **gains), reference, q0, 1e-3, len(mj.t) - 1)
+    mj = CoSimulation(plant, PDGravity(hand9.copy(), **gains), trajectory.evaluate, 1e-3).run(0.5)
+    pin_q = simulate(hand9, PDGravity(hand9.copy(), **gains), trajectory, 0.5, integrator="DOP853", control_rate=1e3,
+                     rtol=1e-12, atol=1e-12, q0=q0, qd0=np.zeros(hand9.n), limit_to_ranges=False).q
     assert np.max(np.abs(mj.q - pin_q)) > 1e-5
 
 

@@ -28,11 +28,12 @@ from ..control.trajectory import Reference
 from ..io import atomic_path
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
 from .result import _ARRAYS, SimulationResult
+from .simulator import simulate
 
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record", "ContactForceSensor", "pinocchio_zoh_trajectory",
+__all__ = ["MujocoPlant", "consistency_model", "CoSimulation", "Record", "ContactForceSensor",
            "trajectory_agreement", "inverse_dynamics_agreement"]
 
 #: Constraints switched off for the engine-consistency checks: no contacts, no joint
@@ -395,35 +396,6 @@ def _consistency_controller(robot: "Robot", q0: np.ndarray, omega: float = 30.0)
     return PDGravity(robot.copy(), kp=inertia * omega**2, kv=2 * omega * inertia)
 
 
-def pinocchio_zoh_trajectory(robot: "Robot", controller: Controller, reference: Callable[[float], Reference],
-                             q0, period: float, steps: int) -> np.ndarray:
-    """Joint positions of the Pinocchio plant under a zero-order-hold controller.
-
-    Each control interval is integrated with SciPy's DOP853 at rtol = atol = 1e-12
-    on :meth:`limbsim.Robot.forward_dynamics` (ABA), with the torque held, as
-    MuJoCo holds ``ctrl`` during a step.
-
-    Returns
-    -------
-    (steps + 1, n) ndarray
-        q at every tick, the first being `q0`.
-    """
-    from scipy.integrate import solve_ivp
-
-    n = robot.n
-    x = np.r_[np.asarray(q0, float), np.zeros(n)]
-    out = [x[:n].copy()]
-    controller.reset()
-    for k in range(steps):
-        t = k * period
-        tau = controller.torque(t, x[:n], x[n:], reference(t))
-        sol = solve_ivp(lambda _t, s: np.r_[s[n:], robot.forward_dynamics(s[:n], s[n:], tau)],
-                        (t, t + period), x, method="DOP853", rtol=1e-12, atol=1e-12)
-        x = sol.y[:, -1]
-        out.append(x[:n].copy())
-    return np.array(out)
-
-
 def trajectory_agreement(robot: "Robot", duration: float = 1.0, period: float = 1e-3) -> tuple[float, float]:
     """Largest joint difference between MuJoCo (RK4) and Pinocchio (DOP853) on the same closed loop.
 
@@ -441,11 +413,14 @@ def trajectory_agreement(robot: "Robot", duration: float = 1.0, period: float = 
 
     plant = MujocoPlant(robot, consistency_model(robot, timestep=period, integrator="RK4"))
     q0 = 0.5 * (robot.q_min + robot.q_max)
-    reference = rest_to_rest(q0, q0 + 0.2 * (robot.q_max - robot.q_min), duration=0.8 * duration).evaluate
+    trajectory = rest_to_rest(q0, q0 + 0.2 * (robot.q_max - robot.q_min), duration=0.8 * duration)
     plant.set_state(q0)
-    mj = CoSimulation(plant, _consistency_controller(robot, q0), reference, period).run(duration)
-    pin_q = pinocchio_zoh_trajectory(robot, _consistency_controller(robot, q0), reference, q0, period, len(mj.t) - 1)
-    return float(np.max(np.abs(mj.q - pin_q))), float(np.ptp(mj.q, axis=0).max())
+    mj = CoSimulation(plant, _consistency_controller(robot, q0), trajectory.evaluate, period).run(duration)
+    # The Pinocchio side is simulate()'s zero-order hold; no set-point limiting, as the MuJoCo loop has none.
+    pin = simulate(robot, _consistency_controller(robot, q0), trajectory, duration, control_rate=1.0 / period,
+                   integrator="DOP853", rtol=1e-12, atol=1e-12, q0=q0, qd0=np.zeros(robot.n),
+                   limit_to_ranges=False)
+    return float(np.max(np.abs(mj.q - pin.q))), float(np.ptp(mj.q, axis=0).max())
 
 
 def inverse_dynamics_agreement(robot: "Robot", samples: int = 50, seed: int = 0) -> float:
