@@ -239,3 +239,26 @@ def test_reproduce_section_quick(tmp_path):
     assert len(tuned) == 6 and all(c.agrees for c in tuned)
     for name, _ in section.figures:
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, message", [
+    (([[1.0, 0.0], [0.0, 1.0]], [1.0], [1.0, 1.0], 0.0, 0.1), "B must have 2 entries"),
+    (([[1.0, 0.0], [0.0, 1.0]], [1.0, 1.0], [1.0, 1.0, 1.0], 0.0, 0.1), "C must have 2 entries"),
+    (([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [1.0, 1.0], [1.0, 1.0], 0.0, 0.1), "A must be a finite square matrix"),
+    (([[np.nan]], [1.0], [1.0], 0.0, 0.1), "A contains NaN"),
+    (("abc", [1.0], [1.0], 0.0, 0.1), "A must be an array of numbers"),
+    (([[1.0]], [1.0], [1.0], [0.0, 1.0], 0.1), "D must be a scalar"),
+    (([[1.0]], [1.0], [1.0], 0.0, "x"), "Ts must be a positive sample time, got 'x'"),
+])
+def test_discrete_controller_refuses_bad_coefficients_naming_them(args, message):
+    with pytest.raises(ValueError, match=message):
+        DiscreteController(*args)
+
+
+def test_discrete_controller_from_json_names_the_file_on_bad_coefficients(tmp_path):
+    path = tmp_path / "k.json"
+    path.write_text('{"A": [[1.0, 0.0], [0.0, 1.0]], "B": [1.0], "C": [1.0, 1.0], "D": 0.0, "Ts": 0.001}')
+    with pytest.raises(ValueError, match=r"k\.json: not a controller JSON file: B must have 2 entries"):
+        DiscreteController.from_json(path)
+    with pytest.raises(ValueError, match="Ts must be a positive sample time"):
+        DiscreteController.from_continuous(control.tf([1.0], [1.0, 1.0]), "x")

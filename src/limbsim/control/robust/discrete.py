@@ -17,6 +17,7 @@ from pathlib import Path
 import control
 import numpy as np
 
+from ..._checks import as_array
 from ...io import atomic_write_text
 
 __all__ = ["DiscreteController"]
@@ -49,24 +50,26 @@ class DiscreteController:
     state: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
-        self.A = np.atleast_2d(np.asarray(self.A, dtype=float))
-        n = self.A.shape[0]
-        self.B = np.asarray(self.B, dtype=float).reshape(n)
-        self.C = np.asarray(self.C, dtype=float).reshape(n)
-        self.D = float(np.asarray(self.D, dtype=float).reshape(()))
-        if self.A.shape != (n, n) or not np.all(np.isfinite(self.A)):
-            raise ValueError(f"A must be a finite square matrix, got shape {self.A.shape}")
-        if not (math.isfinite(self.Ts) and self.Ts > 0):
-            raise ValueError(f"Ts must be a positive sample time, got {self.Ts!r}")
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", self.name):
+        A = np.atleast_2d(_numbers(self.A, "A"))
+        if A.ndim != 2 or A.shape[0] != A.shape[1]:
+            raise ValueError(f"A must be a finite square matrix, got shape {A.shape}")
+        n = A.shape[0]
+        self.A = A
+        self.B = _entries(self.B, n, "B")
+        self.C = _entries(self.C, n, "C")
+        D = _numbers(self.D, "D")
+        if D.size != 1:
+            raise ValueError(f"D must be a scalar (a SISO feedthrough), got shape {D.shape}")
+        self.D = float(D.reshape(()))
+        self.Ts = _sample_time(self.Ts)
+        if not (isinstance(self.name, str) and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", self.name)):
             raise ValueError(f"name must be a C identifier, got {self.name!r}")
         self.state = np.zeros(n)
 
     @classmethod
     def from_continuous(cls, K, Ts: float, method: str = "tustin", name: str = "limbsim_controller"):
         """Discretise a continuous SISO controller (``control.c2d``; Tustin by default)."""
-        if not (math.isfinite(Ts) and Ts > 0):
-            raise ValueError(f"Ts must be a positive sample time, got {Ts!r}")
+        Ts = _sample_time(Ts)
         Kd = control.c2d(control.ss(K), Ts, method=method)
         return cls(Kd.A, Kd.B, Kd.C, Kd.D, Ts, name=name)
 
@@ -108,7 +111,7 @@ class DiscreteController:
         try:
             d = json.loads(path.read_text(encoding="utf-8"))
             return cls(d["A"], d["B"], d["C"], d["D"], float(d["Ts"]), name=d.get("name", "limbsim_controller"))
-        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+        except (OSError, ValueError, KeyError, TypeError) as exc:   # ValueError: bad coefficients, or not JSON
             raise ValueError(f"{path}: not a controller JSON file: {exc}") from None
 
     def to_c(self) -> str:
@@ -153,3 +156,30 @@ double {nm}_step({nm}_state *s, double e)
 
     def write_c(self, path: str | Path) -> Path:
         return atomic_write_text(path, self.to_c())
+
+
+def _numbers(value, name: str) -> np.ndarray:
+    """`value` as a finite float array of whatever shape it has (ValueError naming `name` otherwise)."""
+    try:
+        shape = np.shape(value)
+    except ValueError:          # ragged nesting: as_array's conversion reports it
+        shape = None
+    return as_array(value, shape, name)
+
+
+def _entries(value, n: int, name: str) -> np.ndarray:
+    """`value` as a finite (n,) vector; control's (n, 1) column and (1, n) row are accepted as well."""
+    x = _numbers(value, name)
+    if x.size != n:
+        raise ValueError(f"{name} must have {n} entries (one per state of A), got shape {x.shape}")
+    return x.reshape(n)
+
+
+def _sample_time(value) -> float:
+    try:
+        Ts = float(value)
+    except (TypeError, ValueError):
+        Ts = math.nan
+    if not (math.isfinite(Ts) and Ts > 0):
+        raise ValueError(f"Ts must be a positive sample time, got {value!r}")
+    return Ts
