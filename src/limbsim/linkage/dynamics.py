@@ -107,20 +107,44 @@ class FingerDynamics:
                       "gH": float(g @ H), "gR": float(g @ r)}
         return out
 
+    def body_inertias(self, mass_scale=1.0) -> tuple[np.ndarray, np.ndarray, float]:
+        """The weights of the per-body pieces of S: masses, rotational inertias and the rotor.
+
+        Parameters
+        ----------
+        mass_scale : float or (..., 7) array
+            Scale of each body's mass and inertia, bodies 2..8 (the Monte Carlo draws).
+
+        Returns
+        -------
+        m : (..., 7) ndarray
+            Masses of bodies 2..8 [kg].
+        inertia : (..., 7) ndarray
+            Rotational inertias about the centres of mass [kg·m²]; 0 for the slider, which
+            does not rotate (eq 3.4.1).
+        rotor : float
+            The motor's rotor inertia seen at the slider, J_m/r_p² [kg]. It belongs to the
+            motor, not to the bodies, so `mass_scale` does not scale it.
+        """
+        p = self.params
+        m = np.array([p.mass[j] for j in (2, *BODIES)]) * mass_scale
+        inertia = np.array([0.0] + [p.inertia[j] for j in BODIES]) * mass_scale
+        return m, inertia, p.motor["rotor_inertia"] / p.pinion_radius ** 2
+
     def terms(self, x2: float) -> InertiaTerms:
         """S, dS/dx2, Q_g and V at slider position x2 [m] (eqs 3.5.5, 3.5.7)."""
-        pose = self.linkage.solve(x2)
-        pieces = self.body_terms(pose)
-        m, inertia = self.params.mass, self.params.inertia
+        pieces = self.body_terms(self.linkage.solve(x2))
+        m, inertia, rotor = self.body_inertias()
         S = dS = Qg = V = 0.0
-        for j, t in pieces.items():
-            rot = 0.0 if j == 2 else inertia[j]  # the slider does not rotate (eq 3.4.1)
-            S += m[j] * t["HH"] + rot * t["kk"]
-            dS += m[j] * t["dHH"] + rot * t["dkk"]
-            Qg += m[j] * t["gH"]
-            V -= m[j] * t["gR"]
-        jm = self.params.motor["rotor_inertia"] / self.params.pinion_radius ** 2
-        return InertiaTerms(S=S + jm, dS=dS, Qg=Qg, V=V)
+        # Body by body in Python floats, so InertiaTerms holds floats, not NumPy scalars;
+        # FingerTables.curves takes the same products as dot products (equal to round-off).
+        for mj, rot, j in zip(m.tolist(), inertia.tolist(), (2, *BODIES)):
+            t = pieces[j]
+            S += mj * t["HH"] + rot * t["kk"]
+            dS += mj * t["dHH"] + rot * t["dkk"]
+            Qg += mj * t["gH"]
+            V -= mj * t["gR"]
+        return InertiaTerms(S=S + rotor, dS=dS, Qg=Qg, V=V)
 
     # --- actuator and friction ---------------------------------------------------------
     @property

@@ -156,11 +156,7 @@ class FingerTables:
 
     def curves(self, mass_scale: np.ndarray) -> dict[str, np.ndarray]:
         """S, dS, Qg on the grid for each draw, arrays of shape (N, n); as FingerDynamics.terms."""
-        p = self.dyn.params
-        m = np.array([p.mass[j] for j in (2, *BODIES)]) * mass_scale
-        inertia = np.array([0.0] + [p.inertia[j] for j in BODIES]) * mass_scale
-        # The rotor is part of the motor, not of the bodies: it is not scaled by the mass draws.
-        rotor = p.motor["rotor_inertia"] / p.pinion_radius ** 2
+        m, inertia, rotor = self.dyn.body_inertias(mass_scale)
         return {"S": m @ self.tab["HH"] + inertia @ self.tab["kk"] + rotor,
                 "dS": m @ self.tab["dHH"] + inertia @ self.tab["dkk"],
                 "Qg": m @ self.tab["gH"]}
