@@ -62,3 +62,30 @@ def test_export_urdf_writes_a_loadable_file(tmp_path):
     result = runner.invoke(app, ["export", "urdf", "hand9", "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert pin.buildModelFromUrdf(str(out)).nq == 9
+
+
+def test_export_urdf_to_a_directory_is_a_clean_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "adir").mkdir()
+    result = runner.invoke(app, ["export", "urdf", "hand9", "-o", "adir"])
+    assert result.exit_code == 2 and "--output adir: Is a directory" in result.output, result.output
+
+
+def test_reproduce_out_naming_a_file_is_a_clean_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").write_text("")
+    result = runner.invoke(app, ["reproduce", "--only", "geometric", "--out", "taken"])
+    assert result.exit_code == 2 and "--out taken: File exists" in result.output, result.output
+
+
+def test_output_errors_turns_os_errors_into_a_clean_exit():
+    import pytest
+    import typer
+
+    from limbsim.cli.common import output_errors
+
+    with pytest.raises(typer.Exit) as caught, output_errors("--out", "x"):
+        raise IsADirectoryError(21, "Is a directory")
+    assert caught.value.exit_code == 2
+    with output_errors("--out", "x"):  # no error: nothing happens
+        pass

@@ -66,3 +66,24 @@ def test_position_control_section_quick(tmp_path):
     assert len(hand_rows) == 9 and all(c.agrees is not None for c in hand_rows)
     for file, _ in section.figures:
         assert (tmp_path / file).stat().st_size > 0
+
+
+def _names_the_output(result, option, reason):
+    text = " ".join(result.output.split())  # rich wraps long lines
+    return result.exit_code == 2 and f"{option} " in text and reason in text and "Traceback" not in text
+
+
+def test_track_bad_out_fails_before_simulating(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").write_text("")
+    result = runner.invoke(app, ["track", "hand9", "--duration", "0.4", "--out", "taken"])
+    assert _names_the_output(result, "--out", "File exists"), result.output
+    assert "simulating" not in result.output
+
+
+def test_size_and_scale_out_naming_a_directory_are_clean_errors(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "adir").mkdir()
+    for args in (["size", "hand9", "--out", "adir"], ["scale", "arm15", "--out", "adir"]):
+        result = runner.invoke(app, args)
+        assert _names_the_output(result, "--out", "Is a directory"), (args, result.output)

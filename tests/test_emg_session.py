@@ -145,3 +145,14 @@ def test_two_site_from_two_channel_emg():
     assert d.closure[closing] > 0.5                          # the flexor contraction closed the hand
     assert [(e.kind, e.band) for e in d.events] == [("switch", 2)]
     assert 7.0 < d.events[0].time_s < 7.3                  # the co-contraction at 7 s switched the grip
+
+
+def test_bad_out_is_a_clean_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").write_text("")
+    (tmp_path / "adir.csv").mkdir()
+    for args, message in ((["train", "--synthetic", "1", "--no-hand", "--out", "taken"], "--out taken: "),
+                          (["synth", "--pattern", "1", "--out", "adir.csv"], "--out adir.csv: Is a directory")):
+        result = CliRunner().invoke(app, ["emg", *args])
+        assert result.exit_code == 2 and message in result.output, (args, result.output)
+        assert "Traceback" not in result.output

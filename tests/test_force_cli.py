@@ -46,3 +46,12 @@ def test_force_control_section_quick(tmp_path):
         assert 0.9 * predicted <= float(c.limbsim) <= 1.1 * predicted
     supervised = [c for q, c in rows.items() if q.startswith("(d)")]
     assert supervised and all(c.agrees for c in supervised)
+
+
+def test_grasp_bad_out_fails_before_simulating(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "taken").write_text("")
+    result = runner.invoke(app, ["grasp", "hand9", "--out", "taken"])
+    text = " ".join(result.output.split())
+    assert result.exit_code == 2 and "--out taken: File exists" in text, result.output
+    assert "simulating" not in text and "Traceback" not in text

@@ -71,3 +71,14 @@ def test_identify_writes_its_outputs(tmp_path):
     assert summary["validation_relative_rms_vs_measured"] < 0.05
     assert (tmp_path / "validation.png").stat().st_size > 0
     assert len((tmp_path / "estimate.csv").read_text().splitlines()) == summary["base_parameters"] + 1
+
+
+def test_bad_out_is_a_clean_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "adir").mkdir()
+    (tmp_path / "taken").write_text("")
+    for args, message in ((["symbolic", "hand9", "--out", "adir"], "--out adir: Is a directory"),
+                          (["identify", "hand9", "--out", "taken", "--samples", "150", "--iterations", "40"],
+                           "--out taken: ")):
+        res = runner.invoke(app, args)
+        assert res.exit_code == 2 and message in res.output, (args, res.output)

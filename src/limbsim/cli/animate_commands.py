@@ -6,7 +6,7 @@ from pathlib import Path
 
 import typer
 
-from .common import console, fail, progress_bar
+from .common import console, fail, output_errors, progress_bar
 from .main import app
 
 
@@ -54,7 +54,8 @@ def animate(
             task = bar.add_task(f"simulating {scene} in MuJoCo", total=1.0)
             run = built.run(progress=lambda f: bar.update(task, completed=f))
             if record is not None:
-                run.save(record)
+                with output_errors("--record", record):
+                    run.save(record)
             motion = render.Motion(built.plant.model, run.t, run.qpos,
                                    dict(lookat=built.camera["lookat"], distance=built.camera["distance"]), scene)
             phases = built.phases
@@ -72,7 +73,8 @@ def animate(
             task = bar.add_task(f"rendering ({backend})", total=1.0)
             frames = render.render_states(renderer, motion.qpos, motion.times, fps,
                                           progress=lambda f: bar.update(task, completed=f))
-            count = render.write_video(out, frames, fps)
+            with output_errors("--out", out):
+                count = render.write_video(out, frames, fps)
             written = _phase_stills(renderer, motion, phases, stills) if stills is not None else []
     console.print(f"wrote [bold]{out}[/]: {count} frames of {width}x{height} at {fps:g} fps"
                   + (f", {len(written)} stills in {stills}" if written else ""))

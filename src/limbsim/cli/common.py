@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import NoReturn
 
 import typer
@@ -38,6 +40,24 @@ def require_choice(option: str, value: str, choices) -> None:
     """Exit cleanly, naming `option`, unless `value` is one of `choices`."""
     if value not in choices:
         fail(f"{option}: expected one of {', '.join(choices)}, got {value!r}")
+
+
+@contextmanager
+def output_errors(option: str, path) -> Iterator[None]:
+    """Turn an OSError raised inside the block into a clean exit naming `option` and `path`.
+
+    Parameters
+    ----------
+    option : str
+        The command-line option that named the output, e.g. ``"--out"``.
+    path : str or Path
+        The output it named, quoted in the message.
+    """
+    # One handler for every command: a directory given for a file, a file given for a directory, no permission.
+    try:
+        yield
+    except OSError as exc:
+        fail(f"{option} {path}: {exc.strerror or exc}")
 
 
 def load_robot(name_or_path: str):

@@ -11,7 +11,7 @@ from rich.table import Table
 from ..control.computed_torque import LAWS
 from ..control.presets import CONTROLLERS, HOLD_TIME, MOVE_TIME, position_setup
 from ..sim import INTEGRATORS, SimulationDiverged, simulate
-from .common import console, fail, load_robot, progress_bar, require_choice
+from .common import console, fail, load_robot, output_errors, progress_bar, require_choice
 from .main import app
 
 
@@ -50,6 +50,8 @@ def track(
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     trajectory = setup.trajectory(start, move_time, duration - move_time)
     ctrl = setup.controller(controller, r, law=law)
+    with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
+        out.mkdir(parents=True, exist_ok=True)
     console.print(f"{r.name}: {controller} ({setup.source}), {duration:g} s at "
                   f"{'continuous control' if rate == 0 else f'{rate:g} Hz'}, integrator {integrator}")
     with progress_bar() as bar:
@@ -60,12 +62,12 @@ def track(
             diverged = None
         except SimulationDiverged as exc:
             result, diverged = exc.result, exc
-    out.mkdir(parents=True, exist_ok=True)
     from ..viz.tracking import save_standard_figures  # matplotlib only when figures are drawn
 
-    files = [result.save_csv(out / "track.csv"), result.save_npz(out / "track.npz")]
-    if len(result.t) > 1:
-        files += save_standard_figures(result, out)
+    with output_errors("--out", out):
+        files = [result.save_csv(out / "track.csv"), result.save_npz(out / "track.npz")]
+        if len(result.t) > 1:
+            files += save_standard_figures(result, out)
     if diverged is not None:
         fail(f"{diverged} — partial log written to {out}", code=1)
     table = Table(title=f"{r.name}: tracking with {controller}")
@@ -125,7 +127,8 @@ def size(
     console.print("I·α: carried inertia max A_jj − Ia times the peak acceleration (seed 002 §2.7); peak |τ| "
                   "includes gravity and coupling, which the thesis's estimate leaves out.")
     if out is not None:
-        atomic_write_text(out, "\n".join(lines) + "\n")
+        with output_errors("--out", out):
+            atomic_write_text(out, "\n".join(lines) + "\n")
         console.print(f"wrote {out}")
 
 
@@ -164,7 +167,8 @@ def scale(
         fail(f"the scaled description is not valid: {exc}", code=1)
     except ValueError as exc:
         fail(f"ROBOT: {exc}")
-    atomic_write_text(out, text)
+    with output_errors("--out", out):
+        atomic_write_text(out, text)
     after = segment_lengths(scaled)
     table = Table(title=f"{r.name} → {scaled.name}")
     for col in ("segment", "before [m]", "after [m]", "requested [m]"):

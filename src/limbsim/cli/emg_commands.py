@@ -12,7 +12,7 @@ from rich.live import Live
 from rich.table import Table
 from rich.text import Text
 
-from .common import console, fail, progress_spinner
+from .common import console, fail, output_errors, progress_spinner
 from .main import app
 
 emg_app = typer.Typer(help="Myoelectric intent: the level-based trainer and synthetic EMG.", no_args_is_help=True)
@@ -141,7 +141,7 @@ def train(
         except (RecordingError, ValueError) as exc:
             fail(f"--rest/--mvc: {exc}")
     error = None
-    with progress_spinner(transient=True) as bar:
+    with output_errors("--out", out), progress_spinner(transient=True) as bar:
         task = bar.add_task("trainer", total=None)
         try:
             result = run_trainer(recording, out, levels, rest_s=rest_s, mvc_s=mvc_s, trials=trials,
@@ -149,8 +149,6 @@ def train(
                                  progress=lambda m: bar.update(task, description=m))
         except ValueError as exc:  # RecordingError included: missing or bad calibration windows
             error = f"--rest/--mvc: {exc}"
-        except OSError as exc:
-            error = f"--out {out}: {exc.strerror or exc}"
     if error:
         fail(error)
     events = Table(title=f"{recording.source}: decoded intent")
@@ -191,10 +189,8 @@ def synth(
         fail(f"--out: expected a .csv or .wav file name, got {out}")
     session = _synthetic(pattern, snr, seed, _level_config(dwell, 4))
     writer = write_csv if out.suffix.lower() == ".csv" else write_wav
-    try:
+    with output_errors("--out", out):
         path = writer(out, session.recording)
-    except OSError as exc:
-        fail(f"--out {out}: {exc.strerror or exc}")
     r = session.recording
     console.print(f"wrote {path}: {r.duration:.1f} s at {r.sample_rate:g} Hz, targets "
                   f"{[t.target for t in session.trials]}, rest {r.metadata['rest_s']} s, MVC {r.metadata['mvc_s']} s")

@@ -11,7 +11,7 @@ from rich.table import Table
 
 from ..io import atomic_path, atomic_write_text
 from ..viz.save import save_figure
-from .common import console, fail
+from .common import console, fail, output_errors
 from .main import app
 
 finger_app = typer.Typer(help="The CDMIT I index finger: linkage, H-infinity design, simulation.",
@@ -110,11 +110,9 @@ def design_command(
     console.print(f"overshoot < 5 % and 2 % settling <= 0.3 s in every case (motor held within 5 V by the "
                   f"saturation): {loose}; with the demanded voltage also within 5 V: {d.meets_targets()}")
     if out is not None:
-        try:
+        with output_errors("--out", out):
             d.discrete.to_json(out / "controller.json")
             d.discrete.write_c(out / "controller.c")
-        except OSError as exc:
-            fail(f"--out {out}: {exc.strerror or exc}")
         console.print(f"wrote {out / 'controller.json'} and {out / 'controller.c'}")
 
 
@@ -161,7 +159,7 @@ def simulate_command(
                "disturbance": disturbance, "noise": noise, "overshoot_percent": m.overshoot,
                "settling_time_s": m.settling_time, "peak_voltage_V": m.peak_voltage,
                "final_error_m": m.final_error}
-    try:
+    with output_errors("--out", out):
         out.mkdir(parents=True, exist_ok=True)
         data = np.column_stack([res.t, res.x[0], res.y[0], res.u[0], res.u_ctrl[0]])
         with atomic_path(out / "response.csv") as tmp:
@@ -179,6 +177,4 @@ def simulate_command(
         fig.suptitle(f"{d.name}, friction x{friction:g}")
         save_figure(fig, out / "response.png")
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
-    except OSError as exc:
-        fail(f"--out {out}: {exc.strerror or exc}")
     console.print(json.dumps(summary, indent=2))

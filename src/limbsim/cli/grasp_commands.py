@@ -8,7 +8,7 @@ import numpy as np
 import typer
 from rich.table import Table
 
-from .common import console, fail, load_robot, progress_bar, require_choice
+from .common import console, fail, load_robot, output_errors, progress_bar, require_choice
 from .main import app
 
 SCHEMES = ("explicit", "estimated", "hybrid", "supervised")
@@ -37,6 +37,8 @@ def grasp(
     require_choice("--grip", grip, GRIP_FINGERS)
     if force is not None and not (np.isfinite(force) and 0 < force <= 20):
         fail(f"--force: must be in (0, 20] N, got {force}")
+    with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
+        out.mkdir(parents=True, exist_ok=True)
     with progress_bar() as bar:
         task = bar.add_task(f"simulating {scheme}", total=1.0)
         progress = lambda fraction: bar.update(task, completed=fraction)  # noqa: E731
@@ -52,10 +54,10 @@ def grasp(
             run = run_hybrid(r, force=1.0 if force is None else force, progress=progress)
     from ..contact.figures import plot_force_errors, plot_run
 
-    out.mkdir(parents=True, exist_ok=True)
-    files = [run.result.save_csv(out / f"grasp_{scheme}.csv"),
-             plot_run(run, out / f"grasp_{scheme}.png", f"hand9: {scheme} force control"),
-             plot_force_errors(run, out / f"grasp_{scheme}_force_errors.png", f"hand9: {scheme} force errors")]
+    with output_errors("--out", out):
+        files = [run.result.save_csv(out / f"grasp_{scheme}.csv"),
+                 plot_run(run, out / f"grasp_{scheme}.png", f"hand9: {scheme} force control"),
+                 plot_force_errors(run, out / f"grasp_{scheme}_force_errors.png", f"hand9: {scheme} force errors")]
     table = Table(title=f"hand9: {scheme} ({run.meta.get('control_rate', 0):g} Hz)")
     for col in ("point", "peak set-point [N]", "peak controller's measure [N]", "peak true force [N]",
                 "final true force [N]"):

@@ -10,7 +10,7 @@ import pinocchio as pin
 import typer
 from rich.table import Table
 
-from .common import console, fail, load_robot
+from .common import console, fail, load_robot, output_errors
 from .main import app
 
 export_app = typer.Typer(help="Export a robot description to another format.", no_args_is_help=True)
@@ -89,8 +89,6 @@ def export_urdf_command(
     from ..models.urdf import export_urdf
 
     r = load_robot(robot)
-    try:
+    with output_errors("--output", output):
         path = export_urdf(r, output)
-    except OSError as exc:
-        fail(f"--output {output}: {exc.strerror or exc}")
     console.print(f"wrote [bold]{path}[/] ({r.n} joints, {len(r.description.frames)} frames)")

@@ -7,7 +7,7 @@ from pathlib import Path
 import typer
 
 from ..reproduce import SECTIONS, write_report
-from .common import console, fail, progress_spinner
+from .common import console, fail, output_errors, progress_spinner
 from .main import app
 
 
@@ -24,7 +24,7 @@ def reproduce(
         if unknown:
             fail(f"--only: unknown section(s) {unknown}; sections are {list(SECTIONS)}")
         chosen = {k: SECTIONS[k] for k in only}
-    with progress_spinner() as bar:
+    with output_errors("--out", out), progress_spinner() as bar:
         task = bar.add_task("reproduce", total=None)
         report, sections = write_report(out, chosen, progress=lambda m: bar.update(task, description=m), quick=quick)
     failed = [s.title for s in sections if s.error]

@@ -10,7 +10,7 @@ import typer
 from rich.table import Table
 
 from ..io import atomic_write_text
-from .common import console, fail, load_robot, progress_bar, require_choice
+from .common import console, fail, load_robot, output_errors, progress_bar, require_choice
 from .main import app
 
 _WHAT = ("fk", "jacobian", "dynamics", "mass", "gravity")
@@ -61,10 +61,8 @@ def symbolic(
     if out is None:
         console.print(text, markup=False, highlight=False, soft_wrap=True)
     else:
-        try:
+        with output_errors("--out", out):
             atomic_write_text(out, text)
-        except OSError as exc:
-            fail(f"--out {out}: {exc.strerror or exc}")
         console.print(f"wrote {out} ({len(program.assignments)} intermediates)")
 
 
@@ -174,13 +172,11 @@ def identify(
     for k, name in enumerate(base.base_names):
         row = f"{name},{truth[k]:.10g},{estimate.values[k]:.10g},{estimate.std[k]:.4g},{lo[k]:.10g},{hi[k]:.10g},{int(inside[k])}"
         rows.append(row + (f",{physical_values[k]:.10g}" if physical else ""))
-    try:
+    with output_errors("--out", out):
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / "estimate.csv", "\n".join(rows) + "\n")
         atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
         plot_validation(out / "validation.png", r, run.t, run.measured, run.predicted)
-    except OSError as exc:
-        fail(f"--out {out}: {exc.strerror or exc}")
     table = Table(title=f"identification of {r.name}")
     table.add_column("quantity")
     table.add_column("value", justify="right")
