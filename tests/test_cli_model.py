@@ -89,3 +89,10 @@ def test_output_errors_turns_os_errors_into_a_clean_exit():
     assert caught.value.exit_code == 2
     with output_errors("--out", "x"):  # no error: nothing happens
         pass
+
+
+def test_non_utf8_description_is_a_clean_error(tmp_path):
+    path = tmp_path / "binary.toml"
+    path.write_bytes(b"\xff\xfe[robot]\n")
+    result = runner.invoke(app, ["info", str(path)])
+    assert result.exit_code == 2 and "not UTF-8 text" in result.output and "Traceback" not in result.output

@@ -129,3 +129,11 @@ def test_invalid_toml_names_the_file(tmp_path):
 
 def test_shipped_robots_validate():
     assert {"hand9", "arm15"} <= set(limbsim.shipped_robots())
+
+
+def test_non_utf8_file_names_the_file(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(GOOD.replace('"finger"', '"d\xe9do"').encode("latin-1"))
+    with pytest.raises(ModelFileError, match="not UTF-8 text") as info:
+        limbsim.load(path)
+    assert info.value.source == str(path)

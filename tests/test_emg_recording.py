@@ -88,6 +88,13 @@ def test_unknown_format_and_missing_file(tmp_path):
         read_recording(_write(tmp_path, "not a wav", "bad.wav"))
 
 
+def test_non_utf8_csv_names_the_file(tmp_path):
+    path = tmp_path / "binary.csv"
+    path.write_bytes(b"# sample_rate_hz = 1000\nemg\n\xff\xfe\n")
+    with pytest.raises(RecordingError, match=r"binary\.csv: not UTF-8 text"):
+        read_recording(path)
+
+
 def test_cli_reports_malformed_file_without_traceback(tmp_path):
     path = _write(tmp_path, "# sample_rate_hz = 1000\na,b\n1,2\n3\n")
     result = CliRunner().invoke(app, ["emg", "train", "--input", str(path), "--out", str(tmp_path / "o")])

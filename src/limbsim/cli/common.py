@@ -64,7 +64,5 @@ def load_robot(name_or_path: str):
     """`limbsim.load`, turning bad files and names into a clean exit."""
     try:
         return load(name_or_path)
-    except ModelFileError as exc:
-        fail(str(exc))
-    except FileNotFoundError as exc:
+    except (ModelFileError, FileNotFoundError) as exc:
         fail(str(exc))

@@ -160,7 +160,7 @@ def read_csv(path: str | Path) -> Recording:
     ------
     RecordingError
         Naming the file and line: missing or bad ``sample_rate_hz``, missing
-        header, wrong column count, non-numeric value, flat channel.
+        header, wrong column count, non-numeric value, flat channel, not UTF-8 text.
     FileNotFoundError
         If the file does not exist.
 
@@ -175,8 +175,11 @@ def read_csv(path: str | Path) -> Recording:
     """
     path = Path(path)
     name = path.name
-    with open(path, newline="", encoding="utf-8") as handle:
-        lines = handle.read().splitlines()
+    try:
+        with open(path, newline="", encoding="utf-8") as handle:
+            lines = handle.read().splitlines()
+    except UnicodeDecodeError as exc:  # a binary file given as CSV: say so, not a traceback
+        raise RecordingError(f"{name}: not UTF-8 text: {exc.reason} at byte {exc.start}") from None
     metadata: dict[str, str] = {}
     header_line = None
     for number, line in enumerate(lines, start=1):

@@ -194,12 +194,16 @@ def read_description(path: str | Path) -> RobotDescription:
     Raises
     ------
     ModelFileError
-        Listing every problem found, each naming the file, the frame and the field.
+        Listing every problem found, each naming the file, the frame and the field; also when the file
+        is not UTF-8 text.
     FileNotFoundError
         When the file does not exist.
     """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:  # a binary or Latin-1 file given by mistake: say so, not a traceback
+        raise ModelFileError(str(path), [f"not UTF-8 text: {exc.reason} at byte {exc.start}"]) from None
     return parse_description(text, source=str(path))
 
 
