@@ -125,6 +125,16 @@ def test_divergence_raises_with_the_partial_log(tmp_path):
     assert back.joint_names == hand.joint_names
 
 
+def test_npz_extra_arrays_are_kept_and_may_not_shadow_the_result(hand9, tmp_path):
+    res = simulate(hand9, ComputedTorque(hand9, kp=400.0, kv=40.0), hold(hand9.q_zero, 0.01), 0.01)
+    path = res.save_npz(tmp_path / "r.npz", qpos=np.ones((11, 3)))
+    with np.load(path) as z:
+        np.testing.assert_array_equal(z["qpos"], np.ones((11, 3)))
+    np.testing.assert_array_equal(SimulationResult.load_npz(path).q, res.q)
+    with pytest.raises(ValueError, match="extra: q, robot"):
+        res.save_npz(tmp_path / "s.npz", q=res.q, robot="x")
+
+
 def test_set_points_are_limited_to_the_joint_ranges(hand9):
     goal = hand9.q_max + 0.3
     res = simulate(hand9, ComputedTorque(hand9, kp=400.0, kv=40.0), rest_to_rest(hand9.q_zero, goal, 0.2), 0.3)

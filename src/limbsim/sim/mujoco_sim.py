@@ -15,7 +15,6 @@ the same torques as RNEA).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable, Sequence
@@ -25,9 +24,8 @@ import numpy as np
 
 from ..control.base import Controller
 from ..control.trajectory import Reference
-from ..io import atomic_path
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
-from .result import _ARRAYS, SimulationResult
+from .result import SimulationResult
 from .simulator import simulate
 
 if TYPE_CHECKING:
@@ -254,13 +252,8 @@ class Record:
 
     def save(self, path) -> Path:
         """Write an NPZ that ``SimulationResult.load_npz`` reads, plus ``qpos``, ``touch``, ``body_<name>``."""
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez_compressed(
-                    fh, robot=self.robot, joint_names=np.array(self.joint_names), meta=json.dumps(self.meta),
-                    qpos=self.qpos, touch=self.touch, **{f"body_{k}": v for k, v in self.bodies.items()},
-                    **{k: getattr(self, k) for k in _ARRAYS})
-        return Path(path)
+        return self.to_result().save_npz(path, qpos=self.qpos, touch=self.touch,
+                                         **{f"body_{k}": v for k, v in self.bodies.items()})
 
 
 class CoSimulation:

@@ -13,6 +13,7 @@ from ..io import atomic_path
 __all__ = ["SimulationResult", "SimulationDiverged"]
 
 _ARRAYS = ("t", "q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau")
+_NPZ_KEYS = _ARRAYS + ("robot", "joint_names", "meta")
 
 
 @dataclass
@@ -64,12 +65,23 @@ class SimulationResult:
         """Largest |τ| of each joint; (n,) [N·m]."""
         return np.max(np.abs(self.tau), axis=0) if len(self.t) else np.full(len(self.joint_names), np.nan)
 
-    def save_npz(self, path: str | Path) -> Path:
-        """Write every array and the metadata to a compressed ``.npz`` (atomically)."""
+    def save_npz(self, path: str | Path, **extra: np.ndarray) -> Path:
+        """Write every array and the metadata to a compressed ``.npz`` (atomically).
+
+        Parameters
+        ----------
+        path : str or Path
+        **extra : array_like
+            More arrays stored beside the result's (a MuJoCo record's ``qpos``);
+            :meth:`load_npz` ignores them.
+        """
+        clash = sorted(set(extra) & set(_NPZ_KEYS))
+        if clash:
+            raise ValueError(f"extra: {', '.join(clash)} would overwrite the result's own arrays")
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez_compressed(fh, **{k: getattr(self, k) for k in _ARRAYS}, robot=self.robot,
-                                    joint_names=np.array(self.joint_names), meta=json.dumps(self.meta))
+                                    joint_names=np.array(self.joint_names), meta=json.dumps(self.meta), **extra)
         return Path(path)
 
     @classmethod
