@@ -84,6 +84,7 @@ CASES = [
     ("limits missing on a joint", "limits = [0, 90]\n", "", "pip", "limits"),
     ("limits on a fixed frame", "d = 0.039", "d = 0.039\nlimits = [0, 1]", "tip", "limits"),
     ("wrong vector length", "com = [0.02, 0, 0]", "com = [0.02, 0]", "pip", "com"),
+    ("note not a string", "d = 0.039", "d = 0.039\nnote = 7", "tip", "note"),
 ]
 
 
@@ -109,6 +110,8 @@ def test_all_problems_are_reported_at_once(tmp_path):
     ('angle_unit = "deg"', 'angle_unit = "grad"', "angle_unit"),
     ('angle_unit = "deg"\n', "", "angle_unit"),
     ('name = "finger"', "name = 3", "name"),
+    ('name = "finger"', 'name = "finger"\ntitle = 5', "title"),
+    ('name = "finger"', 'name = "finger"\nsource = [1]', "source"),
     ("[robot]", "[robt]", "robot"),
 ])
 def test_robot_section_problems(tmp_path, old, new, where):

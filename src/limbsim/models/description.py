@@ -326,6 +326,8 @@ class _Validator:
             self.fail("[robot]", f"field 'angle_unit' must be 'deg' or 'rad', got {unit!r}")
         scale = math.pi / 180.0 if unit == "deg" else 1.0
         gravity = np.array(self.vector(robot, "gravity", "[robot]", 3, default=(0.0, 0.0, -9.81)))
+        title = self.text(robot, "title", "[robot]", default="")
+        source = self.text(robot, "source", "[robot]", default="")
 
         base = doc.get("base", {})
         if not isinstance(base, dict):
@@ -351,8 +353,8 @@ class _Validator:
             base_rotation=rotation,
             base_translation=translation,
             gravity=gravity,
-            title=robot.get("title", ""),
-            source=robot.get("source", ""),
+            title=title,
+            source=source,
             path=self.source,
         )
 
@@ -404,6 +406,7 @@ class _Validator:
         com = self.vector(table, "com", where, 3, default=(0.0, 0.0, 0.0))
         inertia = self.vector(table, "inertia", where, 6, default=(0.0,) * 6)
         self.check_inertia(inertia, mass, where)
+        note = self.text(table, "note", where, default="")
         nonneg = {}
         for key in ("rotor_inertia", "viscous", "coulomb"):
             nonneg[key] = self.number(table, key, where, default=0.0)
@@ -419,7 +422,7 @@ class _Validator:
         return Frame(
             name=name, antecedent=antecedent, joint_type=joint_type, **kk,
             lower=lower, upper=upper, mass=mass, com=com, inertia=inertia,
-            note=table.get("note", "") if isinstance(table.get("note", ""), str) else "",
+            note=note,
             **nonneg, **limits,
         )
 
