@@ -258,7 +258,7 @@ class GraspSupervisor(Controller):
         touching = reading.in_contact & (f_n > self.plan.contact_threshold)
         self._advance(t, q, touching, reading)
 
-        ref = self._position_reference(t, q)
+        ref = self._position_reference(t)
         f_ref = self._force_reference(t)
         forcing = np.zeros(len(self.tips), bool)
         if self.phase in ("gripping", "holding", "releasing"):
@@ -298,7 +298,7 @@ class GraspSupervisor(Controller):
         if self.phase == "grasping":
             newly = touching & ~self._touched
             if newly.any():
-                hold = self._position_reference(t, q).q.copy() if self._hold is None else self._hold
+                hold = self._position_reference(t).q.copy() if self._hold is None else self._hold
                 for i in np.flatnonzero(newly):
                     hold[self.finger_joints[i]] = q[self.finger_joints[i]]
                 self._hold = hold
@@ -348,7 +348,7 @@ class GraspSupervisor(Controller):
         self._hold = None
         self._force_profile = None
 
-    def _position_reference(self, t: float, q: np.ndarray) -> Reference:
+    def _position_reference(self, t: float) -> Reference:
         ref = self._motion.evaluate(t)
         if self._hold is not None:
             # Fingers that touched stay where they touched; the others keep closing.
