@@ -54,7 +54,7 @@ from ..dynamics.force_estimation import estimation_map, finger_joints
 from ..robot import Robot
 from .base import Controller, gain_vector
 from .computed_torque import ComputedTorque
-from .trajectory import Reference, Trajectory, rest_to_rest
+from .trajectory import Reference, Trajectory, hold, rest_to_rest
 
 __all__ = ["FORCE_LAWS", "ExplicitForceControl", "HybridForcePosition", "force_profile", "release_along",
            "selection_switch"]
@@ -189,7 +189,7 @@ class ExplicitForceControl(Controller):
             if const.size != 3 * k:
                 raise ValueError(f"force_reference must be a Trajectory or ({k}, 3) forces, got shape {const.shape}")
             const = const.reshape(k, 3)
-            self.force_reference = rest_to_rest(const.ravel(), const.ravel(), 1.0)
+            self.force_reference = hold(const.ravel(), 1.0)
         self.law, self.measurement, self.sensor = law, measurement, sensor
         self.kfp = _axis_gains(kfp, k, "kfp")
         self.kfi = _axis_gains(kfi, k, "kfi")
@@ -368,7 +368,7 @@ class HybridForcePosition(Controller):
             s = np.asarray(selection, float)
             if s.shape != (self.n,) or np.any((s < 0) | (s > 1)):
                 raise ValueError(f"selection must be (n,) = ({self.n},) with entries in [0, 1]")
-            self.selection = rest_to_rest(s, s, 1.0)
+            self.selection = hold(s, 1.0)
         q0 = force.model.q_zero + 0.3
         self._point_joints = [finger_joints(force.model, q0, f, p) for f, p in force.points]
         self.last_selection = np.ones(self.n)
