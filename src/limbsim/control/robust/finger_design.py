@@ -118,13 +118,16 @@ def design(weights: Weights = THESIS_WEIGHTS, dyn: FingerDynamics | None = None,
     Gs = synthesis_plant(G) if input_disturbance is None else G
     d = synthesise(Gs, weights, input_disturbance=input_disturbance)
     if reduced_order is None:
-        reduced_order = d.order
-        for n in range(1, d.order):
-            Kr, err = reduce_controller(d.K, n)
+        # The search's own reduction is the result: reducing again at the order found would repeat it.
+        for reduced_order in range(1, d.order):
+            Kr, err = reduce_controller(d.K, reduced_order)
             if err < 0.01:
-                reduced_order = n
                 break
-    Kr, err = reduce_controller(d.K, reduced_order)
+        else:
+            reduced_order = d.order
+            Kr, err = reduce_controller(d.K, reduced_order)
+    else:
+        Kr, err = reduce_controller(d.K, reduced_order)
     disc = DiscreteController.from_continuous(Kr, Ts, name="cdmit_hinf")
     out = FingerDesign(name=name or weights.name, K=d.K, Kr=Kr, gamma_opt=d.gamma_opt, gamma=d.gamma,
                        order=d.order, reduced_order=reduced_order, reduction_error=err,
