@@ -262,3 +262,9 @@ def test_discrete_controller_from_json_names_the_file_on_bad_coefficients(tmp_pa
         DiscreteController.from_json(path)
     with pytest.raises(ValueError, match="Ts must be a positive sample time"):
         DiscreteController.from_continuous(control.tf([1.0], [1.0, 1.0]), "x")
+
+
+def test_pid_design_is_labelled_with_its_response_time():
+    from limbsim.control.robust.finger_design import design_pid
+    assert design_pid(evaluate_nonlinear=False).name == "PID (pole placement, 0.2 s)"
+    assert design_pid(response_time=0.35, evaluate_nonlinear=False).name == "PID (pole placement, 0.35 s)"

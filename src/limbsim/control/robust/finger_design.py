@@ -145,7 +145,7 @@ def design_pid(dyn: FingerDynamics | None = None, response_time: float = 0.2, Ts
     C, _ = tune_pid(control.tf(G), response_time=response_time)
     Css = control.ss(C)
     disc = DiscreteController.from_continuous(Css, Ts, name="cdmit_pid")
-    out = FingerDesign(name="PID (pole placement, 0.2 s)", K=Css, Kr=Css, gamma_opt=None, gamma=None,
+    out = FingerDesign(name=f"PID (pole placement, {response_time:g} s)", K=Css, Kr=Css, gamma_opt=None, gamma=None,
                        order=Css.nstates, reduced_order=Css.nstates, reduction_error=0.0,
                        margins=loop_report(G, Css), discrete=disc)
     if evaluate_nonlinear:
