@@ -32,7 +32,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.optimize
 
-from .base_parameters import BaseParameters, regressor
+from .base_parameters import _FROM_PINOCCHIO, PARAMETER_KINDS, BaseParameters, regressor
 
 __all__ = [
     "FourierExcitation",
@@ -263,7 +263,7 @@ def predict(robot, base: BaseParameters, values, q, qd, qdd) -> np.ndarray:
 
 #: Pinocchio's dynamic parameters (m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz) in limbsim's
 #: (Khalil) order XX, XY, XZ, YY, YZ, ZZ, MX, MY, MZ, M; both take the inertia about the link frame.
-_FROM_PIN = np.array([4, 5, 7, 6, 8, 9, 1, 2, 3, 0])
+_FROM_PIN = np.array([_FROM_PINOCCHIO[kind] for kind in PARAMETER_KINDS[:10]])
 _TO_PIN = np.argsort(_FROM_PIN)
 
 
