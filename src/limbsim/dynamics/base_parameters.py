@@ -47,10 +47,18 @@ def _kinds(friction: bool) -> tuple[str, ...]:
     return PARAMETER_KINDS if friction else PARAMETER_KINDS[:11]
 
 
-def _joint_numbers(robot) -> list[int]:
-    """Frame numbers (1-based rows of the Khalil–Kleinfinger table) of the joints."""
-    number = {f.name: k for k, f in enumerate(robot.description.frames, start=1)}
-    return [number[name] for name in robot.joint_names]
+def _frame_numbers(description) -> dict[str, int]:
+    """Frame number of each frame by name: its 1-based row of the Khalil–Kleinfinger table.
+
+    The index of every named parameter here and of every symbol in :mod:`limbsim.symbolic`.
+    """
+    return {f.name: k for k, f in enumerate(description.frames, start=1)}
+
+
+def _joint_numbers(description) -> list[int]:
+    """Frame numbers of the joints, in the order of the joint vector q."""
+    number = _frame_numbers(description)
+    return [number[f.name] for f in description.joints]
 
 
 def parameter_names(robot, friction: bool = True) -> list[str]:
@@ -62,7 +70,7 @@ def parameter_names(robot, friction: bool = True) -> list[str]:
     >>> parameter_names(limbsim.load("hand9"), friction=False)[:12]
     ['XX1', 'XY1', 'XZ1', 'YY1', 'YZ1', 'ZZ1', 'MX1', 'MY1', 'MZ1', 'M1', 'IA1', 'XX2']
     """
-    return [f"{kind}{j}" for j in _joint_numbers(robot) for kind in _kinds(friction)]
+    return [f"{kind}{j}" for j in _joint_numbers(robot.description) for kind in _kinds(friction)]
 
 
 def standard_parameters(robot, friction: bool = True) -> np.ndarray:

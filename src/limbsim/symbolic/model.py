@@ -21,13 +21,13 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+# The numeric regressor's parameter order and frame numbering, so that a symbol XX5 and the
+# column named XX5 of limbsim.dynamics.base_parameters are the same parameter.
+from ..dynamics.base_parameters import PARAMETER_KINDS, _frame_numbers, _joint_numbers
 from ..models.description import BASE, Frame, RobotDescription
 from .program import Program, Recorder
 
 __all__ = ["SymbolicModel", "PARAMETER_KINDS"]
-
-#: Standard parameters per joint, in the order of the parameter vector.
-PARAMETER_KINDS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "IA", "FV", "FS")
 
 
 def _exact(value: float) -> sp.Expr:
@@ -103,10 +103,9 @@ class SymbolicModel:
             raise ValueError(f"geometry must be 'numeric' or 'symbolic', got {geometry!r}")
         self.description = description
         self.geometry = geometry
-        self.number = {f.name: k for k, f in enumerate(description.frames, start=1)}
+        self.number = _frame_numbers(description)
         self.lengths: dict[sp.Symbol, float] = {}
-        joints = description.joints
-        self.joint_numbers = [self.number[f.name] for f in joints]
+        self.joint_numbers = _joint_numbers(description)
         self.q = [sp.Symbol(f"q{j}") for j in self.joint_numbers]
         self.qd = [sp.Symbol(f"qd{j}") for j in self.joint_numbers]
         self.qdd = [sp.Symbol(f"qdd{j}") for j in self.joint_numbers]
