@@ -54,6 +54,28 @@ def test_replay_of_a_csv_needs_the_robot(tmp_path, hand9):
     assert motion.qpos.shape == (21, 9)
 
 
+def test_result_files_round_trip_and_bad_ones_name_what_is_missing(tmp_path, hand9):
+    result = _pinocchio_like_result(hand9, duration=0.1)
+    back = SimulationResult.load_csv(result.save_csv(tmp_path / "r.csv"), robot="hand9")
+    assert back.robot == "hand9" and back.joint_names == hand9.joint_names
+    np.testing.assert_allclose(back.q, result.q, rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(back.tau, result.tau, rtol=1e-9, atol=1e-15)
+    np.savez(tmp_path / "bare.npz", t=result.t, q=result.q)
+    with pytest.raises(ValueError, match=r"bare\.npz: not a limbsim result \(missing qd, .*robot"):
+        SimulationResult.load_npz(tmp_path / "bare.npz")
+    with pytest.raises(ValueError, match="bare.npz"):
+        motion_from_file(tmp_path / "bare.npz")
+    (tmp_path / "short.csv").write_text("t,q_a,q_b\n0,1,2\n")
+    with pytest.raises(ValueError, match=r"short\.csv: not a limbsim result CSV"):
+        SimulationResult.load_csv(tmp_path / "short.csv")
+    text = (tmp_path / "r.csv").read_text().replace("tau_middle_mcp", "torque_middle_mcp", 1)
+    (tmp_path / "renamed.csv").write_text(text)
+    with pytest.raises(ValueError, match=r"renamed\.csv: column \d+ is 'torque_middle_mcp', expected 'tau_middle_mcp'"):
+        SimulationResult.load_csv(tmp_path / "renamed.csv")
+    with pytest.raises(ValueError, match=r"no q columns for joints .* of robot 'arm15'"):
+        motion_from_file(tmp_path / "r.csv", robot="arm15")
+
+
 def test_scene_animation_with_stills(tmp_path):
     out, stills = tmp_path / "grasp.gif", tmp_path / "stills"
     result = runner.invoke(app, ["animate", "hand9_grasp", "--quick", "--out", str(out), "--fps", "2",

@@ -14,6 +14,8 @@ __all__ = ["SimulationResult", "SimulationDiverged"]
 
 _ARRAYS = ("t", "q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau")
 _NPZ_KEYS = _ARRAYS + ("robot", "joint_names", "meta")
+#: Column blocks of the CSV, one column per joint each; the last (error) is derived and not read back.
+_CSV_BLOCKS = ("q", "qd", "q_ref", "qd_ref", "qdd_ref", "tau", "error")
 
 
 @dataclass
@@ -86,8 +88,17 @@ class SimulationResult:
 
     @classmethod
     def load_npz(cls, path: str | Path) -> "SimulationResult":
-        """Read a result written by :meth:`save_npz`."""
+        """Read a result written by :meth:`save_npz`.
+
+        Raises
+        ------
+        ValueError
+            If the file lacks one of the result's arrays, naming the file and them.
+        """
         with np.load(path, allow_pickle=False) as z:
+            missing = [k for k in _NPZ_KEYS if k not in z]
+            if missing:
+                raise ValueError(f"{Path(path).name}: not a limbsim result (missing {', '.join(missing)})")
             return cls(robot=str(z["robot"]), joint_names=[str(s) for s in z["joint_names"]],
                        meta=json.loads(str(z["meta"])), **{k: z[k] for k in _ARRAYS})
 
@@ -95,13 +106,47 @@ class SimulationResult:
         """Write a CSV: ``t`` then per joint q, qd, q_ref, qd_ref, qdd_ref, tau, error (SI units)."""
         columns = [self.t[:, None]]
         header = ["t"]
-        for name, arr in (("q", self.q), ("qd", self.qd), ("q_ref", self.q_ref), ("qd_ref", self.qd_ref),
-                          ("qdd_ref", self.qdd_ref), ("tau", self.tau), ("error", self.error)):
+        for name, arr in zip(_CSV_BLOCKS, (self.q, self.qd, self.q_ref, self.qd_ref, self.qdd_ref, self.tau,
+                                           self.error)):
             columns.append(arr)
             header += [f"{name}_{j}" for j in self.joint_names]
         with atomic_path(path) as tmp:
             np.savetxt(tmp, np.hstack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10e")
         return Path(path)
+
+    @classmethod
+    def load_csv(cls, path: str | Path, robot: str = "") -> "SimulationResult":
+        """Read a result written by :meth:`save_csv` (ten significant digits; no metadata).
+
+        Parameters
+        ----------
+        path : str or Path
+        robot : str
+            The plant's name, which the CSV does not store.
+
+        Raises
+        ------
+        ValueError
+            If the header is not ``t`` and the seven per-joint blocks of :meth:`save_csv`,
+            naming the file and the first column that does not fit.
+        """
+        path = Path(path)
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().strip().split(",")
+            width = len(header)
+            n = (width - 1) // len(_CSV_BLOCKS)
+            if header[0] != "t" or n < 1 or width != 1 + n * len(_CSV_BLOCKS) \
+                    or not all(h.startswith("q_") for h in header[1:1 + n]):
+                raise ValueError(f"{path.name}: not a limbsim result CSV (header: t, then q_<joint>, qd_<joint>, "
+                                 f"q_ref_<joint>, qd_ref_<joint>, qdd_ref_<joint>, tau_<joint>, error_<joint>)")
+            joints = [h[2:] for h in header[1:1 + n]]
+            expected = ["t"] + [f"{block}_{j}" for block in _CSV_BLOCKS for j in joints]
+            wrong = next((i for i, (h, e) in enumerate(zip(header, expected)) if h != e), None)
+            if wrong is not None:
+                raise ValueError(f"{path.name}: column {wrong + 1} is {header[wrong]!r}, expected {expected[wrong]!r}")
+            table = np.loadtxt(fh, delimiter=",", ndmin=2).reshape(-1, width)
+        blocks = {name: table[:, 1 + k * n:1 + (k + 1) * n] for k, name in enumerate(_CSV_BLOCKS[:-1])}
+        return cls(robot=robot, joint_names=joints, t=table[:, 0], **blocks)
 
 
 class SimulationDiverged(RuntimeError):

@@ -268,7 +268,7 @@ def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
     path : str or Path
         An NPZ written by ``SimulationResult.save_npz`` (Pinocchio runs) or by a
         MuJoCo scene's ``Record.save`` (then the whole scene is replayed), or a
-        CSV of ``SimulationResult.save_csv`` (columns ``t`` and ``q_<joint>``).
+        CSV of ``SimulationResult.save_csv``. Joints are matched by name.
     robot : str, optional
         Robot name or description file; needed for a CSV, which does not name it.
 
@@ -281,54 +281,47 @@ def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
     ValueError
         If the file is not such a result, naming what is missing.
     """
-    import json
-
     from ..models.mjcf import build_mujoco_model
     from ..robot import load
     from ..sim.mujoco_sim import MujocoPlant
+    from ..sim.result import SimulationResult
 
     path = Path(path)
-    if path.suffix.lower() == ".npz":
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        result = SimulationResult.load_npz(path)
         with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in ("t", "q", "robot") if k not in z]
-            if missing:
-                raise ValueError(f"{path.name}: not a limbsim result (missing {', '.join(missing)})")
-            meta = json.loads(str(z["meta"])) if "meta" in z else {}
-            times, q, name = z["t"], z["q"], str(z["robot"])
+            # A MuJoCo Record stores the full configuration beside the result's arrays.
             qpos = z["qpos"] if "qpos" in z else None
+        meta = result.meta
         if qpos is not None and "scene" in meta:
             from ..sim.mujoco_scenes import make_scene
 
             scene = make_scene(meta["scene"], quick=bool(meta.get("quick", False)))
             if scene.plant.model.nq != qpos.shape[1]:
                 raise ValueError(f"{path.name}: qpos does not fit scene {meta['scene']!r}")
-            return Motion(scene.plant.model, times, qpos,
+            return Motion(scene.plant.model, result.t, qpos,
                           dict(lookat=scene.camera["lookat"], distance=scene.camera["distance"]), meta["scene"])
-        robot = robot or name
-    elif path.suffix.lower() == ".csv":
+        robot = robot or result.robot
+    elif suffix == ".csv":
         if robot is None:
             raise ValueError("robot: a CSV result does not name its robot; give it")
-        with open(path, encoding="utf-8") as fh:
-            header = fh.readline().strip().split(",")
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        times, q = table[:, 0], None
-        header_q = [h for h in header if h.startswith("q_") and not h.startswith("q_ref")]
-        columns = {h[2:]: i for i, h in enumerate(header) if h in header_q}
+        result = SimulationResult.load_csv(path)
     else:
         raise ValueError(f"path must be a .npz or .csv result, got {path.name!r}")
     plant_robot = load(robot)
-    if q is None:
-        missing = [j for j in plant_robot.joint_names if j not in columns]
-        if missing:
-            raise ValueError(f"{path.name}: no q columns for joints {missing}")
-        q = table[:, [columns[j] for j in plant_robot.joint_names]]
-    if q.ndim != 2 or q.shape[1] != plant_robot.n or len(q) != len(times):
-        raise ValueError(f"{path.name}: q must be (m, {plant_robot.n}) with one row per time, got {q.shape}")
+    columns = {name: i for i, name in enumerate(result.joint_names)}
+    missing = [j for j in plant_robot.joint_names if j not in columns]
+    if missing:
+        raise ValueError(f"{path.name}: no q columns for joints {missing} of robot {plant_robot.name!r}")
+    times, q = np.asarray(result.t, float), result.q
+    if q.ndim != 2 or q.shape[1] != len(columns) or len(q) != len(times):
+        raise ValueError(f"{path.name}: q must be (m, {len(columns)}) with one row per time, got {q.shape}")
     model = build_mujoco_model(plant_robot, floor=False)
     index = MujocoPlant(plant_robot, model).qpos_index
     qpos = np.zeros((len(times), model.nq))
-    qpos[:, index] = q
-    return Motion(model, np.asarray(times, float), qpos, framing(model, qpos))
+    qpos[:, index] = q[:, [columns[j] for j in plant_robot.joint_names]]
+    return Motion(model, times, qpos, framing(model, qpos))
 
 
 def framing(model: mujoco.MjModel, qpos: np.ndarray, samples: int = 25) -> dict:
