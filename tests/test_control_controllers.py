@@ -100,3 +100,10 @@ def test_pd_gravity_regulates_to_zero_error_where_plain_pd_cannot(hand9):
     # plain PD settles where Kp e = g(q): its offset is the gravity torque over Kp
     np.testing.assert_allclose(plain.error[-1] * kp, hand9.gravity(plain.q[-1]), rtol=1e-3, atol=1e-9)
     assert np.abs(plain.error[-1]).max() > 1e-3
+
+
+def test_hand9_setup_goal_is_table_2_1_exactly():
+    from limbsim.control.presets import position_setup
+    hand = limbsim.load("hand9")
+    table_2_1 = dict(zip(hand.joint_names, np.radians([86, 74, 57] * 3)))    # the set-points the setup used to list
+    assert np.array_equal(position_setup(hand).goal, [table_2_1[j] for j in hand.joint_names])

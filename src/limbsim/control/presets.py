@@ -1,7 +1,7 @@
 """The theses' position-control set-ups: gains and grasp set-points per shipped robot.
 
 - ``hand9``: seed 000 Table 2.1 (set-points 86°, 74°, 57° for the three joints of
-  every finger) and Table 2.2 (Kp, Kv of the computed-torque loop).
+  every finger: the ``power`` grip of :mod:`limbsim.control.grips`) and Table 2.2 (Kp, Kv of the computed-torque loop).
 - ``arm15``: seed 002 Tables 3.2 (arm) and 3.3 (fingers; the index finger takes
   the middle finger's row, "Medio-índice").
 
@@ -23,6 +23,7 @@ import numpy as np
 from ..robot import Robot
 from .base import Controller
 from .computed_torque import ComputedTorque
+from .grips import grip_setpoint
 from .pd_gravity import PDGravity
 from .pid import PID
 from .trajectory import Trajectory, hold, rest_to_rest
@@ -39,10 +40,11 @@ MOVE_TIME = 1.0
 #: Hold at the set-points after the motion [s].
 HOLD_TIME = 0.5
 
-_HAND9 = {  # joint: (set-point [deg], Kp, Kv) — seed 000 Tables 2.1 and 2.2
-    "middle_mcp": (86, 1.6e6, 2e3), "middle_pip": (74, 1.2e6, 2e3), "middle_dip": (57, 1.2e5, 2e3),
-    "index_mcp": (86, 1.6e6, 2e3), "index_pip": (74, 1.2e6, 2e3), "index_dip": (57, 1.2e5, 2e3),
-    "thumb_cmc": (86, 0.8e6, 2e3), "thumb_mcp": (74, 1.0e6, 2e3), "thumb_ip": (57, 1.0e5, 2e3),
+# The hand9 set-points of Table 2.1 are the power grip of limbsim.control.grips.
+_HAND9 = {  # joint: (Kp, Kv) — seed 000 Table 2.2
+    "middle_mcp": (1.6e6, 2e3), "middle_pip": (1.2e6, 2e3), "middle_dip": (1.2e5, 2e3),
+    "index_mcp": (1.6e6, 2e3), "index_pip": (1.2e6, 2e3), "index_dip": (1.2e5, 2e3),
+    "thumb_cmc": (0.8e6, 2e3), "thumb_mcp": (1.0e6, 2e3), "thumb_ip": (1.0e5, 2e3),
 }
 _ARM15_JOINTS = ["shoulder_flexion", "shoulder_abduction", "elbow_flexion", "forearm_pronation", "wrist_flexion",
                  "wrist_deviation", "middle_mcp", "middle_pip", "middle_dip", "index_mcp", "index_pip", "index_dip",
@@ -116,9 +118,9 @@ def position_setup(robot: Robot) -> PositionSetup:
     ([1600000.0, 1200000.0, 120000.0], 1.501)
     """
     if robot.name == "hand9" and set(robot.joint_names) == set(_HAND9):
-        rows = [_HAND9[j] for j in robot.joint_names]
-        goal = np.radians([r[0] for r in rows])
-        return PositionSetup(np.array([r[1] for r in rows], float), np.array([r[2] for r in rows], float), goal,
+        rows = np.array([_HAND9[j] for j in robot.joint_names], float)
+        goal = grip_setpoint("power", robot.joint_names)
+        return PositionSetup(rows[:, 0].copy(), rows[:, 1].copy(), goal,
                              "seed 000 Tables 2.1 (set-points) and 2.2 (gains)")
     if robot.name == "arm15" and robot.joint_names == _ARM15_JOINTS:
         rows = np.array(_ARM15_ORDER, float)
