@@ -89,3 +89,9 @@ def test_bad_arguments_raise_a_value_error_naming_them():
                          ("slip_margin", 1.5), ("slip_margin", np.nan), ("slip_gain", 0.8)]:
         with pytest.raises(ValueError, match=f"^{field} must"):
             GraspPlan(**{field: value})
+
+
+def test_grip_fingers_come_from_the_grip_contacts_in_hand_order():
+    from limbsim.control.supervisor import GRIP_FINGERS
+    assert GRIP_FINGERS == {"tripod": ("middle", "index", "thumb"), "tip_pinch": ("index", "thumb")}
+    assert list(GRIP_FINGERS) == ["tripod", "tip_pinch"]      # the CLI lists the choices in this order

@@ -55,7 +55,7 @@ from ..robot import Robot
 from .base import Controller
 from .computed_torque import ComputedTorque
 from .force import Sensor, release_along
-from .grips import grip_setpoint
+from .grips import GRIPS, HAND9_JOINTS, grip_setpoint
 from .trajectory import Reference, rest_to_rest
 
 __all__ = ["PHASES", "GRIP_FORCE_PRESETS", "GRIP_FINGERS", "GraspPlan", "GraspSupervisor"]
@@ -67,8 +67,17 @@ PHASES = ("approach", "grasping", "gripping", "holding", "releasing", "withdrawi
 #: a value between them chosen here.
 GRIP_FORCE_PRESETS = {"light": 1.4, "medium": 5.0, "firm": 10.5}
 
-#: The fingers whose tips grip in each grip primitive of :mod:`limbsim.control.grips`.
-GRIP_FINGERS = {"tripod": ("middle", "index", "thumb"), "tip_pinch": ("index", "thumb")}
+
+def _tip_fingers(name: str) -> tuple[str, ...]:
+    """The fingers whose tips a grip's contacts bring together, in hand order (middle, index, thumb)."""
+    frames = {frame for pair in GRIPS[name].contacts for frame in pair}
+    hand_order = dict.fromkeys(joint.split("_")[0] for joint in HAND9_JOINTS)
+    return tuple(finger for finger in hand_order if f"{finger}_tip" in frames)
+
+
+#: The fingers whose tips grip in each grip primitive the supervisor executes (from the
+#: contacts of :data:`limbsim.control.grips.GRIPS`).
+GRIP_FINGERS = {name: _tip_fingers(name) for name in ("tripod", "tip_pinch")}
 
 
 @dataclass(frozen=True)
