@@ -161,3 +161,7 @@ def test_bad_arguments_name_themselves(hand9):
 
     with pytest.raises(ValueError, match="control_rate"):
         simulate(hand9, PID(1.0, 1.0, 1.0, n=9), traj, 0.01, control_rate=None)
+    with pytest.raises(ValueError, match=r"q0 must have shape \(9,\)"):
+        simulate(hand9, ctc, traj, 0.01, q0=[0.0, 1.0])
+    with pytest.raises(ValueError, match="qd0 contains NaN"):
+        simulate(hand9, ctc, traj, 0.01, qd0=np.full(9, np.nan))

@@ -30,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.integrate
 
+from .._checks import as_vector
 from ..robot import Robot
 from ..control.base import Controller
 from ..control.trajectory import Reference, Trajectory
@@ -203,8 +204,8 @@ def simulate(
         q_ref, qd_ref, qdd_ref, clipped = limit_setpoints(ref.q, ref.qd, ref.qdd, q_min, q_max)
     else:
         q_ref, qd_ref, qdd_ref, clipped = ref.q, ref.qd, ref.qdd, np.zeros(ref.q.shape, bool)
-    q = q_ref[0].copy() if q0 is None else _state(q0, n, "q0")
-    qd = qd_ref[0].copy() if qd0 is None else _state(qd0, n, "qd0")
+    q = q_ref[0].copy() if q0 is None else as_vector(q0, n, "q0")
+    qd = qd_ref[0].copy() if qd0 is None else as_vector(qd0, n, "qd0")
 
     if integrator == "rk4" and robot.has_friction:
         # Friction is a damper of rate λ_j ≈ (Fv_j + Fs_j / v_c)·(A⁻¹)_jj on each joint; explicit RK4 is
@@ -298,9 +299,3 @@ def simulate(
     return SimulationResult(robot.name, list(robot.joint_names), times, log_q, log_qd, q_ref, qd_ref, qdd_ref,
                             log_tau, meta)
 
-
-def _state(value, n: int, name: str) -> np.ndarray:
-    x = np.asarray(value, dtype=float)
-    if x.shape != (n,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"{name} must be a finite vector of shape ({n},), got {x.shape}")
-    return x.copy()
