@@ -103,6 +103,22 @@ def test_unreachable_target_reports_failure_without_raising(hand9):
         hand9.inverse_kinematics("middle_tip", [0.0, 0.1])
 
 
+@pytest.mark.parametrize("kwargs, name", [(dict(target=["a", "b", "c"]), "target"),
+                                          (dict(target=[0.0, 0.0, np.nan]), "target"),
+                                          (dict(max_iterations=0), "max_iterations"),
+                                          (dict(restarts=-1), "restarts")])
+def test_inverse_kinematics_bad_arguments_are_named(hand9, kwargs, name):
+    kwargs = {"target": [0.0, 0.0, 0.1], **kwargs}
+    with pytest.raises(ValueError, match=name):
+        hand9.inverse_kinematics("middle_tip", **kwargs)
+
+
+def test_inverse_kinematics_restarts_bound_the_starts(hand9):
+    for restarts in (0, 2):
+        res = hand9.inverse_kinematics("middle_tip", [0.0, 0.0, 0.5], restarts=restarts)
+        assert f"after {restarts + 1} start(s)" in res.message
+
+
 @pytest.mark.parametrize("finger", ["middle", "index"])
 def test_planar_closed_form_inverse_gives_both_solutions(hand9, finger, rng):
     names = [f"{finger}_mcp", f"{finger}_pip", f"{finger}_dip"]

@@ -98,6 +98,11 @@ class InverseKinematics:
         -------
         IKResult
 
+        Raises
+        ------
+        ValueError
+            If `target` is not a finite (3,) position or (4, 4) pose, `max_iterations` < 1 or `restarts` < 0.
+
         Examples
         --------
         >>> import numpy as np, limbsim
@@ -107,11 +112,14 @@ class InverseKinematics:
         >>> res.success, bool(res.residual < 1e-10)
         (True, True)
         """
-        target = np.asarray(target, dtype=float)
+        if not max_iterations >= 1:
+            raise ValueError(f"max_iterations must be >= 1, got {max_iterations}")
+        if not restarts >= 0:
+            raise ValueError(f"restarts must be >= 0, got {restarts}")
+        target = as_array(target, np.shape(target), "target")  # numeric and finite; the shape is checked below
         if target.shape == (3,):
-            rows, goal = slice(0, 3), pin.SE3(np.eye(3), as_array(target, (3,), "target"))
+            rows, goal = slice(0, 3), pin.SE3(np.eye(3), target)
         elif target.shape == (4, 4):
-            as_array(target, (4, 4), "target")
             R = target[:3, :3]
             if not np.allclose(R @ R.T, np.eye(3), atol=1e-8) or np.linalg.det(R) < 0:
                 raise ValueError("target is a (4, 4) matrix but its rotation part is not a rotation")
@@ -160,10 +168,10 @@ class InverseKinematics:
         rng = np.random.default_rng(0)
         starts = [q, np.clip(self.q_zero, lo, hi)] + [rng.uniform(np.where(np.isfinite(lo), lo, -np.pi),
                                                                   np.where(np.isfinite(hi), hi, np.pi))
-                                                      for _ in range(restarts)]
+                                                      for _ in range(restarts - 1)]
         best = (q, np.inf, 0, False)
         total = 0
-        for start in starts[: restarts + 1]:
+        for start in starts[: restarts + 1]:  # restarts = 0: the given start only
             result = descend(start)
             total += result[2]
             if result[1] < best[1]:
@@ -171,7 +179,7 @@ class InverseKinematics:
             if best[3]:
                 return IKResult(best[0], True, best[1], total, "converged")
         return IKResult(best[0], False, best[1], total,
-                        f"stopped after {min(len(starts), restarts + 1)} start(s): the error no longer decreases "
+                        f"stopped after {restarts + 1} start(s): the error no longer decreases "
                         "(target out of reach, or every start ends against a joint limit)")
 
     def planar_finger_ik(self, finger: str, position, phi: float) -> PlanarSolution:
