@@ -156,3 +156,24 @@ def test_bad_out_is_a_clean_error(tmp_path, monkeypatch):
         result = CliRunner().invoke(app, ["emg", *args])
         assert result.exit_code == 2 and message in result.output, (args, result.output)
         assert "Traceback" not in result.output
+
+
+def test_live_replay_decodes_once_and_writes_the_same_score(tmp_path, monkeypatch):
+    import limbsim.emg.pipeline as pipeline
+    import limbsim.emg.trainer as trainer
+
+    args = ["emg", "train", "--synthetic", "2", "--no-hand"]
+    assert CliRunner().invoke(app, [*args, "--out", str(tmp_path / "plain")]).exit_code == 0
+    original, calls = pipeline.run_level_decoder, []
+
+    def counted(*a, **k):
+        calls.append(1)
+        return original(*a, **k)
+
+    monkeypatch.setattr(trainer, "run_level_decoder", counted)
+    monkeypatch.setattr(pipeline, "run_level_decoder", counted)
+    result = CliRunner().invoke(app, [*args, "--live", "--speed", "0", "--out", str(tmp_path / "live")])
+    assert result.exit_code == 0, result.output
+    assert len(calls) == 1
+    for name in ("score.json", "trials.csv"):
+        assert (tmp_path / "live" / name).read_text() == (tmp_path / "plain" / name).read_text()

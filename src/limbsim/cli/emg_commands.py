@@ -135,9 +135,11 @@ def train(
         session = _synthetic(synthetic, snr, seed, levels)
         recording, trials = session.recording, session.trials
     rest_s, mvc_s = _window(rest, "--rest"), _window(mvc, "--mvc")
-    if live:
+    run = None
+    if live:  # the replay's run is the trainer's: decoded once
         try:
-            _live(recording, run_level_decoder(recording, levels=levels, rest_s=rest_s, mvc_s=mvc_s), levels, speed)
+            run = run_level_decoder(recording, levels=levels, rest_s=rest_s, mvc_s=mvc_s)
+            _live(recording, run, levels, speed)
         except (RecordingError, ValueError) as exc:
             fail(f"--rest/--mvc: {exc}")
     error = None
@@ -146,7 +148,7 @@ def train(
         try:
             result = run_trainer(recording, out, levels, rest_s=rest_s, mvc_s=mvc_s, trials=trials,
                                  timeout_s=timeout, simulate=hand,
-                                 progress=lambda m: bar.update(task, description=m))
+                                 progress=lambda m: bar.update(task, description=m), run=run)
         except ValueError as exc:  # RecordingError included: missing or bad calibration windows
             error = f"--rest/--mvc: {exc}"
     if error:

@@ -64,7 +64,7 @@ def _finite(x: float) -> float | None:
 def run_trainer(recording: Recording, out_dir: str | Path, levels: LevelConfig | None = None,
                 chain: ChainConfig | None = None, rest_s=None, mvc_s=None, trials: list[Trial] | None = None,
                 timeout_s: float = 15.0, simulate: bool = False,
-                progress: Callable[[str], None] = lambda message: None) -> TrainerResult:
+                progress: Callable[[str], None] = lambda message: None, run: LevelRun | None = None) -> TrainerResult:
     """Decode a recording with the level decoder, score it and write the trainer's figures.
 
     Parameters
@@ -83,6 +83,9 @@ def run_trainer(recording: Recording, out_dir: str | Path, levels: LevelConfig |
     simulate : bool
         Also simulate hand9 performing the grips and measure the motion latency.
     progress : callable(str)
+    run : LevelRun, optional
+        The level pipeline already run on `recording` with the same `chain`, `levels`, `rest_s` and
+        `mvc_s` (e.g. for a live replay), so it is not run twice; default: run it here.
 
     Returns
     -------
@@ -98,8 +101,9 @@ def run_trainer(recording: Recording, out_dir: str | Path, levels: LevelConfig |
     out.mkdir(parents=True, exist_ok=True)
     from . import figures  # matplotlib only when figures are drawn
 
-    progress("filtering and decoding")
-    run = run_level_decoder(recording, chain, levels, rest_s, mvc_s)
+    if run is None:
+        progress("filtering and decoding")
+        run = run_level_decoder(recording, chain, levels, rest_s, mvc_s)
     if trials is None:
         trials = trials_from_intent(recording.intent, recording.sample_rate) if recording.intent is not None else []
     trials = [t for t in trials if t.onset_s >= run.decode_start_s]
