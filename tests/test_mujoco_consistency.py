@@ -91,6 +91,19 @@ def test_export_rejects_bad_input(hand9):
         robot_mjcf(hand9, objects=[SceneObject("middle_mcp", "sphere", (0.01,), mass=0.1)])
     with pytest.raises(ValueError, match="size"):
         SceneObject("ball", "sphere", (0.01, 0.02))
+    with pytest.raises(ValueError, match="size of a sphere"):
+        SceneObject("ball", "sphere", 0.01)
+    with pytest.raises(ValueError, match="size of a box"):
+        SceneObject("ball", "box", (0.01, float("nan"), 0.01))
+    with pytest.raises(ValueError, match=r"pos must have shape \(3,\)"):
+        SceneObject("ball", "sphere", (0.01,), pos=1.0)
+    with pytest.raises(ValueError, match="euler"):
+        SceneObject("ball", "sphere", (0.01,), euler=(0.0, 1.0))
+    with pytest.raises(ValueError, match="translation"):
+        Mount(translation=0.0)
+    with pytest.raises(ValueError, match=r"rotation must have shape \(3, 3\)"):
+        Mount(rotation=np.eye(2))
+    assert len({SceneObject("ball", "sphere", (0.01,)), SceneObject("ball", "sphere", (0.01,))}) == 1
     with pytest.raises(ValueError, match="slides"):
         Mount(slides=("w",))
     with pytest.raises(ValueError, match="impratio"):

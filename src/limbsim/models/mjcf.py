@@ -60,6 +60,7 @@ from typing import TYPE_CHECKING, Sequence
 import mujoco
 import numpy as np
 
+from .._checks import as_array
 from .description import BASE
 
 if TYPE_CHECKING:
@@ -160,14 +161,22 @@ class SceneObject:
     def __post_init__(self):
         if self.shape not in _SHAPES:
             raise ValueError(f"shape must be one of {', '.join(_SHAPES)}, got {self.shape!r}")
-        if len(self.size) != _SHAPES[self.shape] or not all(s > 0 for s in self.size):
-            raise ValueError(f"size of a {self.shape} must be {_SHAPES[self.shape]} positive numbers, got {self.size}")
+        try:
+            size = as_array(self.size, (_SHAPES[self.shape],), "size")
+        except ValueError:
+            size = None
+        if size is None or not (size > 0).all():
+            raise ValueError(f"size of a {self.shape} must be {_SHAPES[self.shape]} positive numbers, "
+                             f"got {self.size!r}") from None
         if self.mass is not None and not self.mass > 0:
             raise ValueError(f"mass must be > 0 kg or None (fixed object), got {self.mass}")
         if not self.friction >= 0:
             raise ValueError(f"friction must be >= 0, got {self.friction}")
-        if len(self.pos) != 3:
-            raise ValueError(f"pos must have 3 coordinates, got {self.pos}")
+        # Checked, not converted: the fields keep what was given (tuples), so the frozen
+        # dataclass stays comparable and hashable.
+        as_array(self.pos, (3,), "pos")
+        as_array(self.euler, (3,), "euler")
+        as_array(self.rgba, (4,), "rgba")
 
 
 @dataclass(frozen=True)
@@ -206,11 +215,10 @@ class Mount:
     attachments: tuple[SceneObject, ...] = ()
 
     def __post_init__(self):
-        R = np.asarray(self.rotation, float)
-        if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+        R = as_array(self.rotation, (3, 3), "rotation")
+        if not np.allclose(R @ R.T, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
             raise ValueError("rotation must be a 3x3 rotation matrix")
-        if len(self.translation) != 3:
-            raise ValueError(f"translation must have 3 coordinates, got {self.translation}")
+        as_array(self.translation, (3,), "translation")
         for axis in self.slides:
             if axis not in ("x", "y", "z"):
                 raise ValueError(f"slides must name axes 'x', 'y' or 'z', got {axis!r}")
