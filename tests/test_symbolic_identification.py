@@ -186,3 +186,19 @@ def test_identification_with_friction():
     assert relative_rms_error(predict(robot, base, estimate.values, q, qd, qdd), true) < 0.01
     with pytest.raises(ValueError, match="friction"):
         physically_consistent_estimate(base, estimate, standard_parameters(robot, friction=False))
+
+
+def test_regressor_and_batches_reject_bad_states_naming_the_argument(hand9):
+    # Pinocchio's own size message names no argument, it takes NaN, and zip dropped extra states.
+    n = hand9.n
+    z = np.zeros(n)
+    with pytest.raises(ValueError, match="qd must have shape"):
+        regressor(hand9, z, np.zeros(n - 1), z)
+    with pytest.raises(ValueError, match="q contains NaN"):
+        regressor(hand9, np.full(n, np.nan), z, z)
+    base = base_parameters(hand9, states=40, rng=np.random.default_rng(1))
+    Z = np.zeros((3, n))
+    with pytest.raises(ValueError, match="qdd must have shape"):
+        predict(hand9, base, np.zeros(len(base.base_names)), Z, Z, np.zeros((4, n)))
+    with pytest.raises(ValueError, match="tau must have shape"):
+        weighted_least_squares(hand9, base, Z, Z, Z, np.zeros((2, n)))

@@ -25,6 +25,8 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
+from .._checks import checked_vector
+
 __all__ = [
     "PARAMETER_KINDS",
     "parameter_names",
@@ -101,6 +103,11 @@ def standard_parameters(robot, friction: bool = True) -> np.ndarray:
 def regressor(robot, q, qd, qdd, friction: bool = True) -> np.ndarray:
     """W(q, q̇, q̈) with ``Γ = W χ`` (χ = :func:`standard_parameters`); (n, n·13) or (n, n·11).
 
+    Raises
+    ------
+    ValueError
+        Naming `q`, `qd` or `qdd` when one is not a finite vector of length n.
+
     Examples
     --------
     >>> import numpy as np, limbsim
@@ -112,16 +119,18 @@ def regressor(robot, q, qd, qdd, friction: bool = True) -> np.ndarray:
     True
     """
     kinds = _kinds(friction)
-    rigid = pin.computeJointTorqueRegressor(robot.model, robot.data, np.asarray(q, float),
-                                            np.asarray(qd, float), np.asarray(qdd, float))
-    n, per = robot.n, len(kinds)
+    # Checked here, not by Pinocchio: its size message names no argument, and it takes NaN.
+    n = robot.n
+    q, qd, qdd = checked_vector(q, n, "q"), checked_vector(qd, n, "qd"), checked_vector(qdd, n, "qdd")
+    rigid = pin.computeJointTorqueRegressor(robot.model, robot.data, q, qd, qdd)
+    per = len(kinds)
     W = np.zeros((n, n * per))
     rigid_cols = [c for c, kind in enumerate(kinds) if kind in _FROM_PINOCCHIO]
     source = [_FROM_PINOCCHIO[kinds[c]] for c in rigid_cols]
     W.reshape(n, n, per)[:, :, rigid_cols] = rigid.reshape(n, n, _RIGID)[:, :, source]
     # Rotor inertia and friction act on their own joint only.
     diagonal = np.arange(n)
-    extra = {"IA": np.asarray(qdd, float), "FV": np.asarray(qd, float), "FS": np.sign(qd)}
+    extra = {"IA": qdd, "FV": qd, "FS": np.sign(qd)}
     for c, kind in enumerate(kinds):
         if kind in extra:
             W[diagonal, diagonal * per + c] = extra[kind]

@@ -32,6 +32,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.optimize
 
+from .._checks import as_array
 from .base_parameters import _FROM_PINOCCHIO, PARAMETER_KINDS, BaseParameters, regressor
 
 __all__ = [
@@ -121,6 +122,9 @@ def _base_regressor(robot, base: BaseParameters, q, qd, qdd) -> np.ndarray:
 
     Friction columns are included when `base` was computed with them (13 parameters per joint).
     """
+    # zip would silently drop the extra states of a longer qd or qdd.
+    T = len(q)
+    q, qd, qdd = (as_array(a, (T, robot.n), name) for a, name in ((q, "q"), (qd, "qd"), (qdd, "qdd")))
     friction = base.has_friction
     return np.vstack([regressor(robot, a, b, c, friction)[:, base.base_indices] for a, b, c in zip(q, qd, qdd)])
 
@@ -222,7 +226,7 @@ def weighted_least_squares(robot, base: BaseParameters, q, qd, qdd, tau) -> Esti
     """
     q, qd, qdd, tau = (np.atleast_2d(np.asarray(a, float)) for a in (q, qd, qdd, tau))
     W = _base_regressor(robot, base, q, qd, qdd)
-    y = tau.reshape(-1)
+    y = as_array(tau, q.shape, "tau").reshape(-1)
     n = robot.n
     rows, r = W.shape
     # OLS first, for each joint's residual variance.
