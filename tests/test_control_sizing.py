@@ -126,3 +126,10 @@ def test_parallel_axis_and_mass_properties_reject_bad_shapes_and_nan():
         MassProperties(1.0, [0.0, 0.0, 0.0], [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="com"):
         MassProperties(1.0, [0.0, float("nan"), 0.0], np.eye(3))
+
+
+@pytest.mark.parametrize("duration", ["1", None, float("nan"), 0.0, -1.0])
+def test_size_actuators_rejects_a_bad_duration_naming_it(duration):
+    hand = limbsim.load("hand9")
+    with pytest.raises(ValueError, match="duration"):
+        size_actuators(hand, rest_to_rest(hand.q_zero, hand.q_zero + 1.0, 1.0), duration, samples=11)

@@ -14,6 +14,7 @@ catalogue motor that covers the peak and RMS torques.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,6 +76,18 @@ class JointSizing:
     motor: Motor | None
 
 
+def _seconds(value, name: str) -> float:
+    """`value` as a positive finite float, or a ValueError naming `name`."""
+    # float() alone would turn the string "1" into 1.0; np.isfinite("1") raises a TypeError.
+    try:
+        seconds = float(value) if not isinstance(value, (str, bytes)) else math.nan
+    except (TypeError, ValueError):
+        seconds = math.nan
+    if not (math.isfinite(seconds) and seconds > 0):
+        raise ValueError(f"{name} must be positive and finite [s], got {value!r}")
+    return seconds
+
+
 def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, samples: int = 1001,
                    catalogue=THESIS_CATALOGUE) -> list[JointSizing]:
     """Torque, speed and power per joint along `trajectory`, and a motor for each.
@@ -96,6 +109,12 @@ def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, sample
     list of JointSizing
         One per joint, in joint order.
 
+    Raises
+    ------
+    ValueError
+        When the trajectory's joint count differs from the robot's, or `duration` is not
+        a positive finite number, or `samples` < 2.
+
     Examples
     --------
     >>> import limbsim
@@ -107,8 +126,7 @@ def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, sample
     """
     if trajectory.n != robot.n:
         raise ValueError(f"trajectory has {trajectory.n} joints, robot {robot.name!r} has {robot.n}")
-    if not (np.isfinite(duration) and duration > 0):
-        raise ValueError(f"duration must be positive and finite, got {duration}")
+    duration = _seconds(duration, "duration")
     if int(samples) < 2:
         raise ValueError(f"samples must be >= 2, got {samples}")
     t = np.linspace(0.0, duration, int(samples))
