@@ -111,3 +111,7 @@ def test_undamped_frictionless_bounce_conserves_energy():
 def test_points_must_be_contact_points():
     with pytest.raises(ValueError, match=r"points\[0\]"):
         ContactModel(HAND, ["index_tip"], [Plane()])
+    from limbsim.contact.points import ContactPoint
+
+    with pytest.raises(ValueError, match=r"points\[1\]\.point must have shape \(3,\)"):
+        ContactModel(HAND, [fingertip(HAND, "index"), ContactPoint("a", "middle_tip", (1.0, 2.0))], [Plane()])

@@ -42,7 +42,7 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .._checks import checked_vector
+from .._checks import as_array, checked_vector
 from ..dynamics.rigid_body import PointForce
 from .points import ContactPoint
 from .reading import ForceReading
@@ -143,7 +143,7 @@ class ContactModel:
         self.stiffness, self.damping = float(stiffness), float(damping)
         self.friction, self.stick_damping = float(friction), float(stick_damping)
         self._fids = [robot.frame_id(p.frame) for p in self.points]
-        self._local = [np.asarray(p.point, float) for p in self.points]
+        self._local = [as_array(p.point, (3,), f"points[{k}].point") for k, p in enumerate(self.points)]
         self._index = {name: k for k, name in enumerate(names)}
 
     def _positions(self, q) -> np.ndarray:
