@@ -76,3 +76,19 @@ def test_holds_outside_the_knots_and_chains_with_then():
 def test_bad_trajectories_are_refused_naming_the_argument(make, message):
     with pytest.raises(ValueError, match=message):
         make()
+
+
+def test_via_points_with_stops_are_rest_to_rest_segments():
+    times, points = [0.0, 0.4, 1.5, 2.0], [[0.0, 1.0], [1.0, 1.0], [3.0, -2.0], [2.0, 0.0]]
+    traj = through_via_points(times, points, stops=True)
+    for k in range(3):
+        expected = quintic_coefficients(times[k + 1] - times[k], points[k], points[k + 1])
+        np.testing.assert_array_equal(traj.coefficients[k], expected)
+    ref = traj.evaluate(np.array(times))
+    np.testing.assert_allclose(ref.q, points, atol=1e-12)
+    assert not ref.qd.any() and np.abs(ref.qdd).max() < 1e-9
+
+
+def test_via_points_refuse_scalar_points_naming_them():
+    with pytest.raises(ValueError, match="points must have one row per time"):
+        through_via_points([0.0, 1.0], 3.0)

@@ -240,7 +240,7 @@ def hold(q, duration: float, start: float = 0.0) -> Trajectory:
     return rest_to_rest(q, q, duration, start)
 
 
-def through_via_points(times, points) -> Trajectory:
+def through_via_points(times, points, stops: bool = False) -> Trajectory:
     """A smooth path through via points, at rest at the first and last.
 
     Velocities at interior via points are the mean of the adjacent segments'
@@ -253,8 +253,12 @@ def through_via_points(times, points) -> Trajectory:
     ----------
     times : (k,) array_like
         Strictly increasing times of the via points [s], k ≥ 2.
-    points : (k, n) array_like
+    points : (k, n) or (k,) array_like
         Joint positions at those times.
+    stops : bool
+        True: the motion stops at every via point (zero velocity and
+        acceleration there), each segment a rest-to-rest quintic
+        ``quintic_coefficients(T, p0, p1)``; equal successive points make a hold.
 
     Returns
     -------
@@ -270,6 +274,8 @@ def through_via_points(times, points) -> Trajectory:
     >>> traj = through_via_points([0, 1, 2], [[0.0], [1.0], [3.0]])
     >>> traj.evaluate(1.0).qd.round(6).tolist()
     [1.5]
+    >>> through_via_points([0, 1, 2], [[0.0], [1.0], [3.0]], stops=True).evaluate(1.0).qd.tolist()
+    [0.0]
     """
     times = np.asarray(times, float)
     points = np.asarray(points, float)
@@ -277,16 +283,17 @@ def through_via_points(times, points) -> Trajectory:
         points = points[:, None]
     if times.ndim != 1 or times.size < 2:
         raise ValueError(f"times must hold at least two times, got shape {times.shape}")
-    if points.shape[0] != times.size:
+    if points.ndim != 2 or points.shape[0] != times.size:
         raise ValueError(f"points must have one row per time ({times.size}), got shape {points.shape}")
     if np.any(np.diff(times) <= 0) or not np.all(np.isfinite(times)):
         raise ValueError(f"times must be finite and strictly increasing, got {times}")
     if not np.all(np.isfinite(points)):
         raise ValueError("points contains NaN or infinite entries")
-    slopes = np.diff(points, axis=0) / np.diff(times)[:, None]
     velocities = np.zeros_like(points)
-    same_sign = np.sign(slopes[:-1]) == np.sign(slopes[1:])
-    velocities[1:-1] = np.where(same_sign, 0.5 * (slopes[:-1] + slopes[1:]), 0.0)
+    if not stops:
+        slopes = np.diff(points, axis=0) / np.diff(times)[:, None]
+        same_sign = np.sign(slopes[:-1]) == np.sign(slopes[1:])
+        velocities[1:-1] = np.where(same_sign, 0.5 * (slopes[:-1] + slopes[1:]), 0.0)
     coeffs = [quintic_coefficients(t1 - t0, p0, p1, v0, v1)
               for t0, t1, p0, p1, v0, v1 in zip(times[:-1], times[1:], points[:-1], points[1:],
                                                 velocities[:-1], velocities[1:])]
