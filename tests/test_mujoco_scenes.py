@@ -104,3 +104,40 @@ def test_contact_force_sensor_balances_the_held_weight():
     np.testing.assert_allclose(reading.force[0], [0.0, 0.0, mass * 9.81], atol=0.02 * mass * 9.81)  # pushes it up
     fingertips = ContactForceSensor(scene.plant, ["middle_dip", "index_dip", "thumb_ip"], target="cylinder")()
     assert np.all(fingertips.normal_force[:2] > 0) and fingertips.normal_force[2] == 0  # thumb away
+
+
+def _chained_rest_to_rest(times, points):
+    """piecewise_rest as it was built before: rest_to_rest segments joined with then()."""
+    from limbsim.control.trajectory import rest_to_rest
+    times, points = np.asarray(times, float), np.asarray(points, float)
+    traj = rest_to_rest(points[0], points[1], times[1] - times[0], start=times[0])
+    for k in range(1, len(times) - 1):
+        traj = traj.then(rest_to_rest(points[k], points[k + 1], times[k + 1] - times[k]))
+    return traj
+
+
+@pytest.mark.parametrize("durations", [
+    [0.0, 0.5, 1.0, 1.0, 2.0, 1.0, 0.5, 0.5], [0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0],       # hand9_grasp
+    [0.0, 0.6, 1.0, 0.5, 1.0, 0.8, 0.8, 1.0, 0.4, 0.6, 0.6],                                   # arm15_glass
+    [0.0, 1.0, 1.0, 0.5, 1.0, 0.8, 0.8, 1.0, 0.4, 0.6, 1.0], [0.3, 0.1, 0.7, 0.01, 0.2],
+])
+def test_piecewise_rest_is_the_chained_rest_to_rest_construction(durations):
+    times = np.cumsum(durations)
+    points = np.random.default_rng(len(durations)).normal(size=(len(times), 3))
+    new, old = piecewise_rest(times, points), _chained_rest_to_rest(times, points)
+    np.testing.assert_array_equal(new.coefficients, old.coefficients)
+    np.testing.assert_allclose(new.knots, old.knots, rtol=0, atol=1e-12)
+    ts = np.linspace(times[0] - 0.1, times[-1] + 0.1, 997)
+    for a, b in zip(new.evaluate(ts), old.evaluate(ts)):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("times, points, message", [
+    ([0.0, 1.0], 3.0, "times and points"),
+    ([0.0, 1.0, 1.0], [[0.0], [1.0], [2.0]], "times must be finite and strictly increasing"),
+    ([0.0, np.nan], [[0.0], [1.0]], "times must be finite"),
+    ([0.0, 1.0], [[0.0], [np.nan]], "points contains NaN"),
+])
+def test_piecewise_rest_refuses_bad_input_naming_it(times, points, message):
+    with pytest.raises(ValueError, match=message):
+        piecewise_rest(times, points)

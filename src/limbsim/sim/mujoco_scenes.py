@@ -37,7 +37,7 @@ import numpy as np
 
 from ..control.base import Controller
 from ..control.pd_gravity import PDGravity
-from ..control.trajectory import Trajectory, rest_to_rest
+from ..control.trajectory import Trajectory, through_via_points
 from ..models.mjcf import ContactSettings, Mount, SceneObject, build_mujoco_model
 from ..robot import Robot, load
 from .mujoco_sim import CoSimulation, MujocoPlant, Record
@@ -136,6 +136,12 @@ def piecewise_rest(times, points) -> Trajectory:
     Returns
     -------
     Trajectory
+        :func:`~limbsim.control.trajectory.through_via_points` with ``stops=True``.
+
+    Raises
+    ------
+    ValueError
+        If the lengths differ, the times do not increase, or a value is NaN or infinite.
 
     Examples
     --------
@@ -145,12 +151,9 @@ def piecewise_rest(times, points) -> Trajectory:
     """
     times = np.asarray(times, float)
     points = np.asarray(points, float)
-    if times.ndim != 1 or len(times) < 2 or points.shape[0] != len(times):
+    if times.ndim != 1 or len(times) < 2 or points.ndim == 0 or points.shape[0] != len(times):
         raise ValueError(f"times and points must have the same length >= 2, got {times.shape}, {points.shape}")
-    traj = rest_to_rest(points[0], points[1], times[1] - times[0], start=times[0])
-    for k in range(1, len(times) - 1):
-        traj = traj.then(rest_to_rest(points[k], points[k + 1], times[k + 1] - times[k]))
-    return traj
+    return through_via_points(times, points, stops=True)
 
 
 def with_gravity(robot: Robot, rotation: np.ndarray, gravity=(0.0, 0.0, -9.81)) -> Robot:
