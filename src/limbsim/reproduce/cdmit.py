@@ -25,6 +25,7 @@ from ..linkage.kinematics import LinkagePose  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
                                  thesis_plant_from_359)
 from ..linkage.simulate import Draws, FingerTables, SimConfig, simulate  # noqa: E402
+from ..viz.save import save_figure  # noqa: E402
 from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
 
 __all__ = ["run", "c_matches_python"]
@@ -89,8 +90,8 @@ def run(ctx: ReportContext) -> Section:
     poses = [lk.solve(x) for x in xs]
     tips = np.array([lk.point("tip", q)[0] for q in poses])
     h = 1e-6
-    fd_err = max(np.max(np.abs((lk.solve(x + h).theta - lk.solve(x - h).theta) / (2 * h) - lk.solve(x).k)
-                        / np.abs(lk.solve(x).k).max()) for x in xs[::30])
+    fd_err = max(np.max(np.abs((lk.solve(x + h).theta - lk.solve(x - h).theta) / (2 * h) - q.k) / np.abs(q.k).max())
+                 for x, q in zip(xs[::30], poses[::30]))
     rows.append(Comparison("influence coefficients k1..k6 vs central differences (max relative error)",
                            "eqs 3.2.15–3.2.42 (symbolic)", f"{fd_err:.1e}", agrees=fd_err < 1e-6))
     printed = LinkagePose(0.0, np.array([p.theta0[j] for j in range(3, 9)]), poses[0].k, poses[0].dk)
@@ -115,8 +116,7 @@ def run(ctx: ReportContext) -> Section:
     a2.legend([f"k{i}" for i in range(1, 7)], fontsize=7)
     a2.set_title("influence coefficients")
     fig.tight_layout()
-    fig.savefig(out / "cdmit_kinematics.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "cdmit_kinematics.png", dpi=100)
     figures.append(("cdmit_kinematics.png", "CDMIT I finger: fingertip path and influence coefficients"))
 
     # --- model vs eq 3.5.9 -------------------------------------------------------------
@@ -221,8 +221,7 @@ def run(ctx: ReportContext) -> Section:
         ax.grid(True, which="both", lw=0.3)
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "cdmit_sensitivity.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "cdmit_sensitivity.png", dpi=100)
     figures.append(("cdmit_sensitivity.png", "S and T of the three designs on the linearised finger"))
 
     t_end = 1.0
@@ -243,8 +242,7 @@ def run(ctx: ReportContext) -> Section:
     au.set_xlabel("t [s]")
     ay.set_title("step to 1.7 cm on the nonlinear finger (Figs 4.6–4.7)")
     fig.tight_layout()
-    fig.savefig(out / "cdmit_steps.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "cdmit_steps.png", dpi=100)
     figures.append(("cdmit_steps.png", "robust vs PID vs open loop, position and voltage"))
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -273,8 +271,7 @@ def run(ctx: ReportContext) -> Section:
         ax.set_xlabel("t [s]")
         ax.set_ylabel("y [cm]")
     fig.tight_layout()
-    fig.savefig(out / "cdmit_robustness.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "cdmit_robustness.png", dpi=100)
     figures.append(("cdmit_robustness.png", "friction cases; disturbance and noise"))
 
     # --- Monte Carlo --------------------------------------------------------------------
@@ -295,8 +292,7 @@ def run(ctx: ReportContext) -> Section:
         ax.hist(v[np.isfinite(v)], bins=20)
         ax.set_title(key)
     fig.tight_layout()
-    fig.savefig(out / "cdmit_montecarlo.png", dpi=100)
-    plt.close(fig)
+    save_figure(fig, out / "cdmit_montecarlo.png", dpi=100)
     figures.append(("cdmit_montecarlo.png", f"Monte Carlo over friction, masses and motor constants ({n} draws)"))
 
     # --- export ---------------------------------------------------------------------------
