@@ -142,10 +142,6 @@ class SymbolicModel:
         # A negative length keeps its sign outside the symbol, so D9 > 0 is the printed distance.
         return -sym if value < 0 else sym
 
-    def length_values(self) -> dict[sp.Symbol, sp.Expr]:
-        """Exact values of the length symbols (empty with numeric geometry)."""
-        return {s: _exact(abs(v)) for s, v in self.lengths.items()}
-
     def _kk(self, f: Frame) -> sp.Matrix:
         """Constant part of a(j)T_j: Rot(z,γ)Trans(z,b)Rot(x,α)Trans(x,d)Rot(z,θ0)Trans(z,r0) (eq 1.6)."""
         j = self.number[f.name]
