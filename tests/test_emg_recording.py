@@ -100,3 +100,16 @@ def test_cli_reports_malformed_file_without_traceback(tmp_path):
     result = CliRunner().invoke(app, ["emg", "train", "--input", str(path), "--out", str(tmp_path / "o")])
     assert result.exit_code == 2
     assert "bad.csv, line 4" in result.output and "Traceback" not in result.output
+
+
+def test_windows_parse_the_same_from_options_and_metadata(tmp_path):
+    from limbsim.emg.recording import parse_window
+
+    assert parse_window(" 0.5, 2.5", "--rest") == (0.5, 2.5)
+    with pytest.raises(RecordingError, match=r"--mvc: expected START,STOP in seconds, got '1'"):
+        parse_window("1", "--mvc")
+    recording = read_recording(_write(tmp_path, "# sample_rate_hz = 1000\n# rest_s = 0.5\nemg\n0.1\n-0.2\n0.3\n"))
+    with pytest.raises(RecordingError, match=r"bad\.csv: metadata rest_s: .*got '0\.5'"):
+        recording.window("rest_s")
+    result = CliRunner().invoke(app, ["emg", "train", "--synthetic", "1", "--rest", "a,b", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "--rest: expected START,STOP in seconds, got 'a,b'" in result.output

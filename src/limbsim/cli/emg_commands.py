@@ -20,13 +20,14 @@ app.add_typer(emg_app, name="emg")
 
 
 def _window(text: str | None, option: str) -> tuple[float, float] | None:
+    from ..emg.recording import RecordingError, parse_window
+
     if text is None:
         return None
     try:
-        start, stop = (float(v) for v in text.split(","))
-    except ValueError:
-        fail(f"{option}: expected START,STOP in seconds, got {text!r}")
-    return start, stop
+        return parse_window(text, option)
+    except RecordingError as exc:
+        fail(str(exc))
 
 
 def _level_config(dwell: float, bands: int):

@@ -35,8 +35,8 @@ from scipy.io import wavfile
 
 from ..io import atomic_path, atomic_write_text
 
-__all__ = ["Recording", "RecordingError", "RecordingWarning", "check_signal", "read_recording", "read_csv",
-           "read_wav", "write_csv", "write_wav"]
+__all__ = ["Recording", "RecordingError", "RecordingWarning", "check_signal", "parse_window", "read_recording",
+           "read_csv", "read_wav", "write_csv", "write_wav"]
 
 INTENT_COLUMN = "intent"
 _MIN_CLIP_RUN = 3  # consecutive samples at the extreme value; a real signal repeats its extreme by chance ~never
@@ -48,6 +48,36 @@ class RecordingError(ValueError):
 
 class RecordingWarning(UserWarning):
     """A readable recording with a problem (clipping); the message names the file and line."""
+
+
+def parse_window(text: str, name: str) -> tuple[float, float]:
+    """A ``START,STOP`` time window [s] written as text, e.g. ``"0.5, 2.5"``.
+
+    Parameters
+    ----------
+    text : str
+    name : str
+        Where the text came from (an option, or a file's metadata key), for the message.
+
+    Returns
+    -------
+    (float, float)
+
+    Raises
+    ------
+    RecordingError
+        Naming `name`, when `text` is not two numbers separated by a comma.
+
+    Examples
+    --------
+    >>> parse_window("0.5, 2.5", "--rest")
+    (0.5, 2.5)
+    """
+    try:
+        start, stop = (float(v) for v in text.split(","))
+    except ValueError:
+        raise RecordingError(f"{name}: expected START,STOP in seconds, got {text!r}") from None
+    return start, stop
 
 
 @dataclass
@@ -100,12 +130,7 @@ class Recording:
         """
         if key not in self.metadata:
             return None
-        try:
-            start, stop = (float(v) for v in self.metadata[key].split(","))
-        except ValueError:
-            raise RecordingError(f"{self.source}: metadata {key} = {self.metadata[key]!r} is not 'start, stop' "
-                                 "in seconds") from None
-        return start, stop
+        return parse_window(self.metadata[key], f"{self.source}: metadata {key}")
 
 
 def check_signal(samples: np.ndarray, channel_names: list[str], source: str, first_line: int | None,
