@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 import limbsim
 from limbsim.cli.main import app
 from limbsim.sim.result import SimulationResult
-from limbsim.viz.render import OffscreenRenderer, frame_times, gl_backend, motion_from_file
+from limbsim.viz.render import OffscreenRenderer, frame_times, gl_backend, motion_from_file, write_video
 
 runner = CliRunner()
 
@@ -74,6 +74,13 @@ def test_result_files_round_trip_and_bad_ones_name_what_is_missing(tmp_path, han
         SimulationResult.load_csv(tmp_path / "renamed.csv")
     with pytest.raises(ValueError, match=r"no q columns for joints .* of robot 'arm15'"):
         motion_from_file(tmp_path / "r.csv", robot="arm15")
+
+
+@pytest.mark.parametrize("fps", [0, -1.0, float("nan")])
+def test_write_video_needs_a_positive_frame_rate(tmp_path, fps):
+    with pytest.raises(ValueError, match="fps must be finite and > 0"):
+        write_video(tmp_path / "a.gif", [np.zeros((8, 8, 3), np.uint8)], fps)
+    assert not (tmp_path / "a.gif").exists()
 
 
 def test_scene_animation_with_stills(tmp_path):

@@ -110,6 +110,25 @@ def test_export_rejects_bad_input(hand9):
         ContactSettings(impratio=0.5)
 
 
+def test_plant_and_cosimulation_reject_bad_input(hand9):
+    plant = MujocoPlant(hand9, consistency_model(hand9))
+    with pytest.raises(ValueError, match=r"q must have shape \(9,\)"):
+        plant.set_state(np.zeros(3))
+    with pytest.raises(ValueError, match=r"qd must have shape \(9,\)"):
+        plant.set_state(hand9.q_zero, np.zeros(8))
+    with pytest.raises(ValueError, match=r"tau must have shape \(9,\)"):
+        plant.apply_torque([1.0, 2.0])
+    with pytest.raises(ValueError, match="qdd"):
+        plant.inverse_dynamics(hand9.q_zero, hand9.q_zero, np.full(9, np.nan))
+    from limbsim.control.trajectory import hold
+
+    controller, reference = PDGravity(hand9, kp=0.01, kv=1e-4), hold(hand9.q_zero, 1.0).evaluate
+    with pytest.raises(ValueError, match="control_period must be finite"):
+        CoSimulation(plant, controller, reference, float("inf"))
+    with pytest.raises(ValueError, match="duration must be finite"):
+        CoSimulation(plant, controller, reference, 1e-3).run(float("inf"))
+
+
 def test_free_object_falls_freely(hand9):
     """A free sphere away from the robot falls as ½ g t² (MuJoCo's free joint, the export's gravity)."""
     ball = SceneObject("ball", "sphere", (0.01,), pos=(1.0, 0.0, 1.0), mass=0.05)

@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Callable, Sequence
 import mujoco
 import numpy as np
 
+from .._checks import checked_vector
 from ..control.base import Controller
 from ..control.trajectory import Reference
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
@@ -109,8 +110,9 @@ class MujocoPlant:
 
     def set_state(self, q, qd=None) -> None:
         """Put the robot at joint positions `q` and velocities `qd` (default 0) and recompute."""
-        self.data.qpos[self.qpos_index] = q
-        self.data.qvel[self.dof_index] = 0.0 if qd is None else qd
+        n = self.robot.n
+        self.data.qpos[self.qpos_index] = checked_vector(q, n, "q")
+        self.data.qvel[self.dof_index] = 0.0 if qd is None else checked_vector(qd, n, "qd")
         mujoco.mj_forward(self.model, self.data)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -119,7 +121,7 @@ class MujocoPlant:
 
     def apply_torque(self, tau) -> None:
         """Write joint torques (N·m or N) to the robot's motors; held until the next call."""
-        self.data.ctrl[self.actuator_index] = tau
+        self.data.ctrl[self.actuator_index] = checked_vector(tau, self.robot.n, "tau")
 
     def step(self, steps: int = 1) -> None:
         """Advance the physics by `steps` time steps."""
@@ -142,9 +144,10 @@ class MujocoPlant:
         """
         if self.model.nv != self.robot.n:
             raise ValueError("inverse_dynamics needs a model of the robot alone (consistency_model)")
-        self.data.qpos[self.qpos_index] = q
-        self.data.qvel[self.dof_index] = qd
-        self.data.qacc[self.dof_index] = qdd
+        n = self.robot.n
+        self.data.qpos[self.qpos_index] = checked_vector(q, n, "q")
+        self.data.qvel[self.dof_index] = checked_vector(qd, n, "qd")
+        self.data.qacc[self.dof_index] = checked_vector(qdd, n, "qdd")
         mujoco.mj_inverse(self.model, self.data)
         return self.data.qfrc_inverse[self.dof_index].copy()
 
@@ -298,8 +301,8 @@ class CoSimulation:
                  watch: Sequence[str] = (), supervisor=None):
         if controller.n != plant.robot.n:
             raise ValueError(f"controller: drives {controller.n} joints, the robot has {plant.robot.n}")
-        if not control_period > 0:
-            raise ValueError(f"control_period must be > 0 s, got {control_period}")
+        if not (np.isfinite(control_period) and control_period > 0):
+            raise ValueError(f"control_period must be finite and > 0 s, got {control_period}")
         self.plant = plant
         self.controller = controller
         self.reference = reference
@@ -330,8 +333,8 @@ class CoSimulation:
         Record
             Rows at every control tick, the first at the start state.
         """
-        if not duration > 0:
-            raise ValueError(f"duration must be > 0 s, got {duration}")
+        if not (np.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration must be finite and > 0 s, got {duration}")
         plant, data = self.plant, self.plant.data
         ticks = int(round(duration / self.control_period))
         n = plant.robot.n

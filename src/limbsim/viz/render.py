@@ -206,10 +206,12 @@ def write_video(path: str | Path, frames, fps: float) -> int:
     Raises
     ------
     ValueError
-        If the suffix is neither .mp4 nor .gif.
+        If the suffix is neither .mp4 nor .gif, or `fps` is not a positive number.
     """
     import imageio.v2 as imageio
 
+    if not (np.isfinite(fps) and fps > 0):
+        raise ValueError(f"fps must be finite and > 0, got {fps}")
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in (".mp4", ".gif"):
