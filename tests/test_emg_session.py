@@ -177,3 +177,15 @@ def test_live_replay_decodes_once_and_writes_the_same_score(tmp_path, monkeypatc
     assert len(calls) == 1
     for name in ("score.json", "trials.csv"):
         assert (tmp_path / "live" / name).read_text() == (tmp_path / "plain" / name).read_text()
+
+
+@pytest.mark.parametrize("seeds, targets, name", [([], [1], "seeds"), ([0], [], "targets")])
+def test_evaluate_snr_without_trials_names_the_argument(seeds, targets, name):
+    with pytest.raises(ValueError, match=name):
+        evaluate_snr(20.0, seeds, targets)
+
+
+def test_evaluate_snr_replaces_only_the_snr_of_the_generator():
+    base = SyntheticConfig(hold_s=2.5, snr_db=40.0)
+    assert evaluate_snr(5.0, [7], [2], synthetic=base) == evaluate_snr(5.0, [7], [2],
+                                                                         synthetic=SyntheticConfig(hold_s=2.5))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Callable
@@ -67,15 +68,24 @@ def evaluate_snr(snr_db: float, seeds, targets: list[int], levels: LevelConfig |
     -------
     SnrResult
 
+    Raises
+    ------
+    ValueError
+        If `seeds` or `targets` is empty: there would be no trial to pool.
+
     Examples
     --------
     >>> r = evaluate_snr(20.0, [7], [2])
     >>> r.trials, r.accuracy
     (1, 1.0)
     """
+    seeds, targets = list(seeds), list(targets)
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    if not targets:
+        raise ValueError("targets must hold at least one target band")
     levels = levels or LevelConfig()
-    base = synthetic or SyntheticConfig()
-    config = SyntheticConfig(**{**base.__dict__, "snr_db": float(snr_db)})
+    config = dataclasses.replace(synthetic or SyntheticConfig(), snr_db=float(snr_db))
     outcomes = []
     for seed in seeds:
         progress(f"SNR {snr_db:g} dB, seed {seed}")
