@@ -8,18 +8,13 @@ dynamics at least 20× faster than the Robotics Toolbox's on the exported URDF.
 
 from __future__ import annotations
 
-import tempfile
-import warnings
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 
 import limbsim
 from limbsim import _checks
-from limbsim.models.urdf import export_urdf
 
-from _results import per_call, write_section
+from _results import per_call, rtb_peer, write_section
 
 
 #: Per robot: max |τ_RTB − τ_limbsim| without gravity and rotor inertia [N·m].
@@ -57,28 +52,19 @@ def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
     ]
     rtb_robot = None
     try:
-        import roboticstoolbox as rtb
-
-        with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            rtb_robot = rtb.Robot.URDF(str(export_urdf(robot, Path(tmp) / f"{name}.urdf")))
+        rtb_robot, perm = rtb_peer(robot)
     except ImportError:
         print("roboticstoolbox-python is not installed: pip install -e '.[bench]'")
     rtb_calls = {}
     if rtb_robot is not None:
-        # RTB orders joints as it walks the URDF tree; map ours onto its by link name.
-        jindex = {link.name: link.jindex for link in rtb_robot.links if link.isjoint}
-        perm = np.array([jindex[jn] for jn in robot.joint_names])
-        qr, qdr, qddr = (np.empty(robot.n) for _ in range(3))
-        qr[perm], qdr[perm], qddr[perm] = q, qd, qdd
-        rtb_tau = np.empty(robot.n)
-        rtb_tau[:] = rtb_robot.rne(qr, qdr, qddr)[perm]
+        qr, qdr, qddr, taur = (np.empty(robot.n) for _ in range(4))
+        qr[perm], qdr[perm], qddr[perm], taur[perm] = q, qd, qdd, tau
         # Compare the inertial terms only: RTB places gravity differently under a rotated URDF root.
         gravity = robot.model.gravity.linear.copy()
         robot.model.gravity.linear = np.zeros(3)
         ours = robot.inverse_dynamics(q, qd, qdd) - robot.rotor_inertia * qdd
         robot.model.gravity.linear = gravity
-        rtb_tau[:] = rtb_robot.rne(qr, qdr, qddr, gravity=[0, 0, 0])[perm]
+        rtb_tau = rtb_robot.rne(qr, qdr, qddr, gravity=[0, 0, 0])[perm]
         AGREEMENT[name] = float(np.abs(rtb_tau - ours).max())
         print(f"{name}: RTB rne vs limbsim without gravity and rotor inertia: max |Δτ| = {AGREEMENT[name]:.2e} N·m")
         rtb_calls = {
@@ -86,7 +72,7 @@ def bench_robot(name: str, rng: np.random.Generator) -> list[tuple]:
             "jacobian": lambda: rtb_robot.jacob0(qr, end=tip),
             "inverse_dynamics": lambda: rtb_robot.rne(qr, qdr, qddr),
             "mass_matrix": lambda: rtb_robot.inertia(qr),
-            "forward_dynamics": lambda: rtb_robot.accel(qr, qdr, qr),
+            "forward_dynamics": lambda: rtb_robot.accel(qr, qdr, taur),
         }
     rows = []
     for label, ours, raw in cases:

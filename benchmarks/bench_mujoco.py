@@ -19,25 +19,15 @@ of 0.2 ms steps:
 from __future__ import annotations
 
 import copy
-import time
 
 import mujoco
 
 from limbsim.sim.mujoco_scenes import make_scene
 
-from _results import write_section
+from _results import best_of, write_section
 
 STEPS = 5000
 REPEATS = 3
-
-
-def _best(fn) -> float:
-    best = float("inf")
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def main() -> None:
@@ -66,7 +56,7 @@ def main() -> None:
         for _ in range(STEPS):
             mujoco.mj_step(model, data)
 
-    t_cosim, t_one, t_loop = _best(cosim), _best(physics_one_call), _best(physics_loop)
+    t_cosim, t_one, t_loop = (best_of(fn, REPEATS)[0] for fn in (cosim, physics_one_call, physics_loop))
     per = {k: v / STEPS * 1e6 for k, v in (("cosim", t_cosim), ("one", t_one), ("loop", t_loop))}
     ratio = per["cosim"] / per["one"]
     controller = per["cosim"] - per["loop"]

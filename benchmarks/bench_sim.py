@@ -22,11 +22,6 @@ one tick at most 5× one RNEA call.
 
 from __future__ import annotations
 
-import tempfile
-import time
-import warnings
-from pathlib import Path
-
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import solve_ivp
@@ -34,23 +29,13 @@ from scipy.integrate import solve_ivp
 import limbsim
 from limbsim.control import ComputedTorque
 from limbsim.control.presets import position_setup
-from limbsim.models.urdf import export_urdf
 from limbsim.sim import simulate
 
-from _results import per_call, write_section
+from _results import best_of, per_call, rtb_peer, write_section
 
 RATE = 1000.0
 HORIZON = 0.5  # simulated seconds for limbsim and the SciPy loop
 RTB_HORIZON = 0.02
-
-
-def best_of(fn, repeat: int = 3) -> tuple[float, object]:
-    best, out = float("inf"), None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, out
 
 
 def plain_scipy_loop(robot, setup, trajectory, horizon: float) -> np.ndarray:
@@ -70,13 +55,7 @@ def plain_scipy_loop(robot, setup, trajectory, horizon: float) -> np.ndarray:
 
 
 def rtb_fdyn(robot, setup, trajectory, horizon: float):
-    import roboticstoolbox as rtb
-
-    with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        peer = rtb.Robot.URDF(str(export_urdf(robot, Path(tmp) / "arm15.urdf")))
-    jindex = {link.name: link.jindex for link in peer.links if link.isjoint}
-    perm = np.array([jindex[j] for j in robot.joint_names])  # our joint j is RTB's perm[j]
+    peer, perm = rtb_peer(robot)
     kp, kv = np.empty(robot.n), np.empty(robot.n)
     kp[perm], kv[perm] = setup.kp, setup.kv
     held = {"tick": -1, "tau": None}
