@@ -98,7 +98,7 @@ def pressing_directions(robot, q) -> dict[str, np.ndarray]:
     for finger in FINGERS:
         tip = f"{finger}_tip"
         J = robot.point_jacobian(q, tip, (0, 0, 0))
-        joints = [robot.joint_index(j) for j in robot.joint_names if j.startswith(finger)]
+        joints = [i for i, j in enumerate(robot.joint_names) if j.startswith(finger)]
         v = J[:, joints] @ np.ones(len(joints))
         out[finger] = v / np.linalg.norm(v)
     return out
@@ -195,6 +195,32 @@ def _force_targets(directions, magnitude: float) -> np.ndarray:
     return np.array([magnitude * directions[f] for f in FINGERS])
 
 
+def _tip_ball_scene(robot):
+    """Seed 000's grasp posture (Table 2.1) with a fixed ball touching each fingertip.
+
+    Returns
+    -------
+    (q, directions, contact, names)
+        The posture within the joint ranges, :func:`pressing_directions` there, the
+        :class:`ContactModel` of the tips against the balls and the tip frame names.
+    """
+    q = np.clip(position_setup(robot).goal, robot.q_min, robot.q_max)
+    directions = pressing_directions(robot, q)
+    contact = ContactModel(robot, [fingertip(robot, f) for f in FINGERS], _balls_at_tips(robot, q, directions, FINGERS))
+    return q, directions, contact, [f"{f}_tip" for f in FINGERS]
+
+
+def _pi_force_control(model, names, profile, gains: dict, measurement: str, contact: ContactModel):
+    """The PI force loop (eq 2.12) on every tip with one finger's gains per tip (Tables 2.3, 2.4).
+
+    ``measurement="sensor"`` closes it on `contact`'s true force, ``"command"`` on the
+    force estimated from the commanded torque.
+    """
+    return ExplicitForceControl(model, [(n, (0, 0, 0)) for n in names], profile, law="PI",
+                                kfp=[gains[f]["kfp"] for f in FINGERS], kfi=[gains[f]["kfi"] for f in FINGERS],
+                                measurement=measurement, sensor=contact.sensor(names) if measurement == "sensor" else None)
+
+
 def run_estimated(robot, duration: float = 2.0, rise_time: float = 1.0, force: float = 1.0,
                   measurement: str = "command", gains: dict = TABLE_2_3, control_rate: float = 2000.0,
                   progress=None) -> ForceRun:
@@ -206,14 +232,9 @@ def run_estimated(robot, duration: float = 2.0, rise_time: float = 1.0, force: f
     is the thesis's loop (the force estimated from the commanded torque);
     ``"sensor"`` closes the same gains on the contact model's true force.
     """
-    q0 = np.clip(position_setup(robot).goal, robot.q_min, robot.q_max)
-    directions = pressing_directions(robot, q0)
-    contact = ContactModel(robot, [fingertip(robot, f) for f in FINGERS], _balls_at_tips(robot, q0, directions, FINGERS))
-    names = [f"{f}_tip" for f in FINGERS]
+    q0, directions, contact, names = _tip_ball_scene(robot)
     targets = _force_targets(directions, force)
-    ctrl = ExplicitForceControl(robot.copy(), [(n, (0, 0, 0)) for n in names], force_profile(targets, rise_time),
-                                law="PI", kfp=[gains[f]["kfp"] for f in FINGERS], kfi=[gains[f]["kfi"] for f in FINGERS],
-                                measurement=measurement, sensor=contact.sensor(names) if measurement == "sensor" else None)
+    ctrl = _pi_force_control(robot.copy(), names, force_profile(targets, rise_time), gains, measurement, contact)
     rec = _Recorder(ctrl, contact, names, _force_belief(ctrl))
     meta = {"scheme": "estimated", "law": "PI (eq 2.12)", "measurement": measurement, "control_rate": control_rate,
             "targets": targets.tolist()}
@@ -232,16 +253,12 @@ def run_hybrid(robot, duration: float = 2.0, switch_time: float = 1.0, rise_time
     each tip; then the selection matrix blends every joint to force control in 20 ms
     (bumpless) and the force set-points rise along a quintic to `force` [N].
     """
-    goal = np.clip(position_setup(robot).goal, robot.q_min, robot.q_max)
-    directions = pressing_directions(robot, goal)
-    contact = ContactModel(robot, [fingertip(robot, f) for f in FINGERS], _balls_at_tips(robot, goal, directions, FINGERS))
-    names = [f"{f}_tip" for f in FINGERS]
+    goal, directions, contact, names = _tip_ball_scene(robot)
     model = robot.copy()
     ctc = ComputedTorque(model, _per_joint(robot, gains, "kp"), _per_joint(robot, gains, "kv"))
     targets = _force_targets(directions, force)
-    fc = ExplicitForceControl(model, [(n, (0, 0, 0)) for n in names], force_profile(targets, rise_time, start=switch_time),
-                              law="PI", kfp=[gains[f]["kfp"] for f in FINGERS], kfi=[gains[f]["kfi"] for f in FINGERS],
-                              measurement=measurement, sensor=contact.sensor(names) if measurement == "sensor" else None)
+    fc = _pi_force_control(model, names, force_profile(targets, rise_time, start=switch_time), gains, measurement,
+                           contact)
     selection = selection_switch(robot.n, range(robot.n), switch_time, 0.02)
     hybrid = HybridForcePosition(ctc, fc, selection, cartesian=cartesian)
     rec = _Recorder(hybrid, contact, names, _force_belief(fc))
