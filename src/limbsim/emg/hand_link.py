@@ -23,7 +23,6 @@ from typing import Callable
 
 import numpy as np
 
-from ..control.computed_torque import ComputedTorque
 from ..control.grips import grip_setpoint
 from ..control.presets import position_setup
 from ..control.trajectory import Trajectory, hold, rest_to_rest, through_via_points
@@ -230,6 +229,5 @@ def track_reference(reference: Trajectory, duration: float, robot: Robot | None 
     whole number of control periods.
     """
     robot = robot or load("hand9")
-    setup = position_setup(robot)
-    return simulate(robot, ComputedTorque(robot, setup.kp, setup.kv), reference, duration,
+    return simulate(robot, position_setup(robot).controller("ctc", robot), reference, duration,
                     control_rate=control_rate, progress=progress)
