@@ -7,14 +7,12 @@ back gives exactly the same description (a round trip).
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_write_text
 from .description import RobotDescription
 
-__all__ = ["description_to_toml", "write_description"]
+__all__ = ["description_to_toml"]
 
 
 def _num(x: float) -> str:
@@ -75,8 +73,3 @@ def description_to_toml(desc: RobotDescription, header: str = "") -> str:
         if f.note:
             lines.append(f"note = {_str(f.note)}")
     return "\n".join(lines) + "\n"
-
-
-def write_description(desc: RobotDescription, path: str | Path, header: str = "") -> Path:
-    """Write :func:`description_to_toml` to `path` atomically; returns the path."""
-    return atomic_write_text(path, description_to_toml(desc, header))
