@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from .._checks import checked_vector
+from ..contact.reading import ForceReading
 from ..control.base import Controller
 from ..control.trajectory import Reference
 from ..models.mjcf import ContactSettings, build_mujoco_model, fingertips
@@ -103,11 +104,6 @@ class MujocoPlant:
         self._touch = [model.sensor(f"touch_{tip}").adr[0] for tip in self.tips]
         self._force = [(model.sensor(f"force_{tip}").adr[0], model.site(tip).id) for tip in self.tips]
 
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
-
     def set_state(self, q, qd=None) -> None:
         """Put the robot at joint positions `q` and velocities `qd` (default 0) and recompute."""
         n = self.robot.n
@@ -184,9 +180,7 @@ class ContactForceSensor:
         self._owner = {b: k for k, group in enumerate(self._groups) for b in group}
         self._wrench = np.zeros(6)
 
-    def __call__(self, t: float = 0.0, q=None, qd=None) -> "ForceReading":
-        from ..contact.reading import ForceReading
-
+    def __call__(self, t: float = 0.0, q=None, qd=None) -> ForceReading:
         model, data = self.plant.model, self.plant.data
         k = len(self._groups)
         force, normal = np.zeros((k, 3)), np.zeros((k, 3))
