@@ -93,3 +93,29 @@ def test_estimation_map_is_the_projection_for_planar_fingers():
 def test_estimate_rejects_a_non_numeric_tau_naming_it():
     with pytest.raises(ValueError, match="tau must be an array of numbers"):
         estimate_forces(HAND, HAND.q_zero, "abc", [("middle_tip", (0, 0, 0))])
+
+
+def test_jacobian_estimation_map_is_estimation_map():
+    from limbsim.dynamics.force_estimation import finger_joints, jacobian_estimation_map
+    q = np.radians([30, 40, 20, 30, 40, 20, 30, 10, 10])
+    for frame, local in CASES:
+        J = HAND.point_jacobian(q, frame, local)[:, finger_joints(HAND, q, frame, local)]
+        for damping in (0.0, 1e-3):
+            assert np.array_equal(jacobian_estimation_map(J, damping), estimation_map(HAND, q, frame, local, damping=damping))
+
+
+@pytest.mark.parametrize("name", ["hand9", "arm15"])
+def test_point_joints_are_the_moving_columns_at_any_generic_posture(name):
+    # ExplicitForceControl reads the estimate through point_joints instead of the non-zero
+    # columns at the current q: the two agree away from exact alignments.
+    from limbsim.dynamics.force_estimation import finger_joints, point_joints
+    robot = limbsim.load(name)
+    rng = np.random.default_rng(3)
+    lo, hi = np.nan_to_num(robot.q_min, nan=-1.0), np.nan_to_num(robot.q_max, nan=1.0)
+    tips = [f for f in ("middle_tip", "index_tip", "thumb_tip")] + [frame for frame, _ in CASES]
+    for _ in range(20):
+        q = rng.uniform(lo, hi)
+        for frame in tips:
+            assert np.array_equal(point_joints(robot, frame), finger_joints(robot, q, frame))
+    assert np.array_equal(point_joints(robot, "thumb_mcp", (0.02, 0.0, 0.0)),
+                          finger_joints(robot, rng.uniform(lo, hi), "thumb_mcp", (0.02, 0.0, 0.0)))

@@ -39,7 +39,7 @@ from .._checks import as_array, checked_vector
 from .rigid_body import PointForce
 
 __all__ = ["jacobian_transpose_torque", "stacked_jacobian", "ForceEstimate", "estimate_forces", "estimation_map",
-           "finger_joints"]
+           "jacobian_estimation_map", "finger_joints", "point_joints"]
 
 
 def jacobian_transpose_torque(robot, q, forces: Sequence[PointForce]) -> np.ndarray:
@@ -76,8 +76,33 @@ def jacobian_transpose_torque(robot, q, forces: Sequence[PointForce]) -> np.ndar
 
 def finger_joints(robot, q, frame: str, point=(0.0, 0.0, 0.0), tol: float = 1e-12) -> np.ndarray:
     """Indices of the joints that move a point (the non-zero columns of its Jacobian); (m,) int."""
-    J = robot.point_jacobian(checked_vector(q, robot.n, "q"), frame, point)
+    return _moving_columns(robot.point_jacobian(checked_vector(q, robot.n, "q"), frame, point), tol)
+
+
+def _moving_columns(J: np.ndarray, tol: float = 1e-12) -> np.ndarray:
     return np.flatnonzero(np.linalg.norm(J, axis=0) > tol)
+
+
+def point_joints(robot, frame: str, point=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """The joints that move a point in general, whatever the posture.
+
+    :func:`finger_joints` at the test pose ``q_zero + 0.3``: at q_zero a column can
+    vanish by alignment (a straight finger's tip on an axis). The kinematic tree (the
+    joints supporting the frame) is not the same answer: it also lists a joint whose
+    axis passes through the point (a joint frame's own joint), whose column is zero.
+
+    Parameters
+    ----------
+    robot : Robot
+    frame : str
+    point : (3,) array_like
+        In the frame's axes [m].
+
+    Returns
+    -------
+    (m,) ndarray of int
+    """
+    return finger_joints(robot, robot.q_zero + 0.3, frame, point)
 
 
 def stacked_jacobian(robot, q, points: Sequence[tuple[str, Sequence[float]]], joints) -> np.ndarray:
@@ -168,10 +193,7 @@ def estimate_forces(robot, q, tau, points: Sequence[tuple[str, Sequence[float]]]
     if joints is None:
         joints = np.unique(np.concatenate([finger_joints(robot, q, f, p) for f, p in points]))
     joints = np.asarray(joints, int)
-    A = stacked_jacobian(robot, q, points, joints).T          # Jᵀ: (m, 3k)
-    U, s, Vt = np.linalg.svd(A, full_matrices=True)
-    scale = max(float(s[0]) if s.size else 0.0, 1e-3)
-    rank = int(np.sum(s > rank_tolerance * scale))
+    U, s, Vt, rank = _svd_rank(stacked_jacobian(robot, q, points, joints).T, rank_tolerance)   # of Jᵀ: (m, 3k)
     t = tau[joints]
     coeff = U[:, :rank].T @ t
     gains = s[:rank] / (s[:rank] ** 2 + damping ** 2)
@@ -200,11 +222,33 @@ def estimation_map(robot, q, frame: str, point=(0.0, 0.0, 0.0), joints=None, dam
     """
     q = checked_vector(q, robot.n, "q")
     point = as_array(point, (3,), "point")
+    J = robot.point_jacobian(q, frame, point)
     if joints is None:
-        joints = finger_joints(robot, q, frame, point)
-    A = robot.point_jacobian(q, frame, point)[:, np.asarray(joints, int)].T
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
-    scale = max(float(s[0]) if s.size else 0.0, 1e-3)
-    rank = int(np.sum(s > rank_tolerance * scale))
+        joints = _moving_columns(J)   # finger_joints without computing J a second time
+    return jacobian_estimation_map(J[:, np.asarray(joints, int)], damping, rank_tolerance)
+
+
+def jacobian_estimation_map(J: np.ndarray, damping: float = 1e-3, rank_tolerance: float = 1e-8) -> np.ndarray:
+    """:func:`estimation_map` from a Jacobian already at hand (a force controller's, every tick).
+
+    Parameters
+    ----------
+    J : (3, m) array_like
+        The point Jacobian's columns of the joints whose torques are read.
+    damping, rank_tolerance : float
+        As in :func:`estimation_map`.
+
+    Returns
+    -------
+    (3, 3) ndarray
+    """
+    _, s, Vt, rank = _svd_rank(np.asarray(J, float).T, rank_tolerance)
     V = Vt[:rank].T
     return V @ np.diag(s[:rank] ** 2 / (s[:rank] ** 2 + damping ** 2)) @ V.T
+
+
+def _svd_rank(A: np.ndarray, rank_tolerance: float):
+    """Full SVD ``A = U Σ Vᵀ`` of a Jᵀ and its numerical rank (σ_i > rank_tolerance · max(σ_max, 1e-3 m))."""
+    U, s, Vt = np.linalg.svd(A, full_matrices=True)
+    scale = max(float(s[0]) if s.size else 0.0, 1e-3)
+    return U, s, Vt, int(np.sum(s > rank_tolerance * scale))
