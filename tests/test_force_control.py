@@ -117,3 +117,30 @@ def test_cartesian_hybrid_position_loop_never_accelerates_along_the_force_direct
 def test_bad_arguments_raise_a_value_error_naming_them(build, argument):
     with pytest.raises(ValueError, match=argument):
         build()
+
+
+@pytest.mark.parametrize("law", ["P", "PI"])
+def test_command_estimate_is_the_estimation_map_at_the_current_posture(law):
+    # The controller reads M from its own Jacobian columns (point_joints); it must be the map
+    # estimation_map builds from scratch at q, with the joints that move the point at q.
+    from limbsim.dynamics.force_estimation import estimation_map
+    points = [("middle_tip", (0.0, 0.0, 0.0)), ("thumb_mcp", (0.02, 0.0, 0.0))]
+    f_r = np.array([[0.0, -1.0, 0.3], [0.2, -0.5, 0.1]])
+    ctrl = ExplicitForceControl(HAND, points, f_r, law=law, kfp=[0.5, 1.0, 2.0], kfi=3.0, kv=0.1,
+                                measurement="command", compensate_gravity=False)
+    rng = np.random.default_rng(5)
+    integral = np.zeros((2, 3))
+    for tick in range(5):
+        q, qd = rng.uniform(0.1, 1.2, 9), rng.normal(0.0, 0.5, 9)
+        tau = ctrl.torque(0.01 * tick, q, qd, Reference(q, 0 * q, 0 * q))
+        Js = [HAND.point_jacobian(q, f, p) for f, p in points]
+        expected = np.zeros(9)
+        for i, ((frame, p), J) in enumerate(zip(points, Js)):
+            M = estimation_map(HAND, q, frame, p, damping=ctrl.estimator_damping)
+            base = (f_r[i] if law == "P" else 0.0) - ctrl.kv[i] * (J @ qd)
+            f = np.linalg.solve(np.eye(3) + ctrl.kfp[i][:, None] * M, base + integral[i] + ctrl.kfp[i] * f_r[i])
+            np.testing.assert_allclose(ctrl.last_measured[i], M @ f, rtol=0, atol=1e-12)
+            if law == "PI" and tick > 0:
+                integral[i] += ctrl.kfi[i] * (f_r[i] - M @ f) * 0.01
+            expected += J.T @ f
+        np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-10)

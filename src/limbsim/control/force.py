@@ -50,7 +50,7 @@ import pinocchio as pin
 
 from .._checks import as_array
 from ..contact.reading import ForceReading
-from ..dynamics.force_estimation import estimation_map, finger_joints
+from ..dynamics.force_estimation import jacobian_estimation_map, point_joints
 from ..robot import Robot
 from .base import Controller, gain_vector
 from .computed_torque import ComputedTorque
@@ -178,6 +178,8 @@ class ExplicitForceControl(Controller):
             raise ValueError("points must name at least one contact point")
         for frame, _ in self.points:
             model.frame_id(frame)
+        #: The joints that move each point: the Jacobian columns the force estimate reads.
+        self.point_joints = [point_joints(model, f, p) for f, p in self.points]
         k = len(self.points)
         self.k = k
         if isinstance(force_reference, Trajectory):
@@ -232,8 +234,8 @@ class ExplicitForceControl(Controller):
             # The estimate F̂ = M f depends on the command f itself: solve (I + K_fp M) f = b + K_fp f_r.
             f = np.empty((self.k, 3))
             f_m = np.empty((self.k, 3))
-            for i, (frame, point) in enumerate(self.points):
-                M = estimation_map(self.model, q, frame, point, damping=self.estimator_damping)
+            for i, (J, joints) in enumerate(zip(jacobians, self.point_joints)):
+                M = jacobian_estimation_map(J[:, joints], damping=self.estimator_damping)
                 rhs = base[i] + self._integral[i] + kp[i] * f_r[i]
                 f[i] = np.linalg.solve(np.eye(3) + kp[i][:, None] * M, rhs)
                 f_m[i] = M @ f[i]
@@ -369,8 +371,7 @@ class HybridForcePosition(Controller):
             if s.shape != (self.n,) or np.any((s < 0) | (s > 1)):
                 raise ValueError(f"selection must be (n,) = ({self.n},) with entries in [0, 1]")
             self.selection = hold(s, 1.0)
-        q0 = force.model.q_zero + 0.3
-        self._point_joints = [finger_joints(force.model, q0, f, p) for f, p in force.points]
+        self._point_joints = force.point_joints
         self.last_selection = np.ones(self.n)
 
     def reset(self) -> None:

@@ -50,7 +50,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .._checks import as_vector
-from ..dynamics.force_estimation import finger_joints
+from ..dynamics.force_estimation import point_joints
 from ..robot import Robot
 from .base import Controller
 from .computed_torque import ComputedTorque
@@ -232,8 +232,7 @@ class GraspSupervisor(Controller):
         self.q_grip = np.clip(grip_setpoint(plan.grip, model.joint_names), model.q_min, model.q_max)
         self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)
         self.tips = [f"{finger}_tip" for finger in plan.fingers]
-        probe = model.q_zero + 0.3
-        self.finger_joints = [finger_joints(model, probe, tip) for tip in self.tips]
+        self.finger_joints = [point_joints(model, tip) for tip in self.tips]
         self.reset()
 
     # -- state ---------------------------------------------------------------------------------
