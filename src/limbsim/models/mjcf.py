@@ -249,15 +249,24 @@ def _quat(R: np.ndarray) -> np.ndarray:
     return quat
 
 
-def _children(robot: "Robot") -> dict[int, list[np.ndarray]]:
-    """For every Pinocchio joint id, the positions (in that joint's frame) of its children's origins."""
+def _tips_by_joint(robot: "Robot") -> dict[int, list[tuple[str, np.ndarray]]]:
+    """For every Pinocchio joint id carrying fingertips, their names and positions in that joint's frame."""
+    model = robot.model
+    out: dict[int, list[tuple[str, np.ndarray]]] = {}
+    for name in fingertips(robot):
+        frame = model.frames[robot.frame_id(name)]
+        out.setdefault(frame.parentJoint, []).append((name, frame.placement.translation.copy()))
+    return out
+
+
+def _children(robot: "Robot", tips_by_joint: dict[int, list[tuple[str, np.ndarray]]]) -> dict[int, list[np.ndarray]]:
+    """For every Pinocchio joint id, the positions (in that joint's frame) of its children's origins, tips last."""
     model = robot.model
     out: dict[int, list[np.ndarray]] = {j: [] for j in range(model.njoints)}
     for j in range(1, model.njoints):
         out[model.parents[j]].append(model.jointPlacements[j].translation.copy())
-    for name in fingertips(robot):
-        frame = model.frames[robot.frame_id(name)]
-        out[frame.parentJoint].append(frame.placement.translation.copy())
+    for joint, tips in tips_by_joint.items():
+        out[joint].extend(p.copy() for _, p in tips)
     return out
 
 
@@ -363,7 +372,8 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
         for att in mount.attachments:
             _object_geom(robot_root, att, att.pos, att.euler, with_mass=False, bits=_ROBOT_BITS)
 
-    children = _children(robot)
+    tips_by_joint = _tips_by_joint(robot)
+    children = _children(robot, tips_by_joint)
     radii = {}
     bodies = {0: robot_root}
     for j in range(1, model.njoints):
@@ -380,10 +390,6 @@ def robot_mjcf(robot: "Robot", objects: Sequence[SceneObject] = (), mount: Mount
                           rgba="0.35 0.35 0.4 1", friction=_fmt(settings.friction), mass="0", **_ROBOT_BITS)
 
     joint_frames = {f.name: f for f in robot.description.joints}
-    tips_by_joint = {}
-    for name in fingertips(robot):
-        frame = model.frames[robot.frame_id(name)]
-        tips_by_joint.setdefault(frame.parentJoint, []).append((name, frame.placement.translation.copy()))
 
     sensors = ET.Element("sensor")
     actuators = ET.Element("actuator")
