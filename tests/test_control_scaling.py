@@ -63,3 +63,10 @@ def test_bad_requests_name_the_argument(arm):
         scale_arm(arm, body_mass=-3.0)
     with pytest.raises(ValueError, match="missing"):
         scale_arm(limbsim.load("hand9").description)
+
+
+def test_a_built_robot_scales_like_its_description():
+    arm = limbsim.load("arm15")
+    assert segment_lengths(arm) == segment_lengths(arm.description)
+    assert scaled_arm_toml(arm, forearm=0.25, body_mass=80.0) == scaled_arm_toml(arm.description, forearm=0.25,
+                                                                                 body_mass=80.0)

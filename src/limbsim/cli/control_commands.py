@@ -160,8 +160,8 @@ def scale(
             fail(f"--body-mass: must be a positive mass in kg, got {body_mass}")
         kwargs["body_mass"] = body_mass
     try:
-        before = segment_lengths(r.description)
-        text = scaled_arm_toml(r.description, **kwargs)
+        before = segment_lengths(r)  # the loaded Robot, not two more Pinocchio builds of its description
+        text = scaled_arm_toml(r, **kwargs)
         scaled = parse_description(text, source=str(out))  # validate before writing
     except ModelFileError as exc:
         fail(f"the scaled description is not valid: {exc}", code=1)

@@ -57,8 +57,13 @@ def _check_frames(desc: RobotDescription) -> None:
         raise ValueError(f"description {desc.name!r} is not an arm with the frames scaling needs; missing {missing}")
 
 
-def segment_lengths(desc: RobotDescription) -> dict[str, float]:
+def segment_lengths(desc) -> dict[str, float]:
     """Length of each segment of :data:`SEGMENTS` at q = 0 [m].
+
+    Parameters
+    ----------
+    desc : RobotDescription or Robot
+        A :class:`~limbsim.Robot` already built from the description is used as it is.
 
     Examples
     --------
@@ -68,8 +73,10 @@ def segment_lengths(desc: RobotDescription) -> dict[str, float]:
     """
     from ..robot import Robot  # the Robot compiles the description; imported here to avoid a cycle
 
-    _check_frames(desc)
-    robot = Robot(desc)
+    # Compiling the Pinocchio model is the cost: a Robot already built is reused.
+    robot = desc if isinstance(desc, Robot) else None
+    _check_frames(robot.description if robot is not None else desc)
+    robot = robot if robot is not None else Robot(desc)
     poses = robot.frame_poses(robot.q_zero)
     return {seg: float(np.linalg.norm(poses[b][:3, 3] - poses[a][:3, 3])) for seg, (_, (a, b)) in SEGMENTS.items()}
 
@@ -90,7 +97,7 @@ def scale_arm(desc: RobotDescription, upper_arm: float = PHANTOM["upper_arm"], f
 
     Parameters
     ----------
-    desc : RobotDescription
+    desc : RobotDescription or Robot
         An arm with the frames of :data:`SEGMENTS` (arm15).
     upper_arm, forearm, hand : float
         Target segment lengths [m] > 0; default the Phantom means (Table 2.1).
@@ -124,6 +131,7 @@ def scale_arm(desc: RobotDescription, upper_arm: float = PHANTOM["upper_arm"], f
     if body_mass is not None and not (np.isfinite(body_mass) and body_mass > 0):
         raise ValueError(f"body_mass must be a positive mass in kg, got {body_mass}")
     current = segment_lengths(desc)
+    desc = getattr(desc, "description", desc)
     factor = {seg: target[seg] / current[seg] for seg in target}
     segment = _segment_of(desc)
     frames = []
@@ -143,6 +151,7 @@ def scale_arm(desc: RobotDescription, upper_arm: float = PHANTOM["upper_arm"], f
 def scaled_arm_toml(desc: RobotDescription, **kwargs) -> str:
     """:func:`scale_arm` written as TOML text, with a header saying how it was made."""
     scaled = scale_arm(desc, **kwargs)
+    desc = getattr(desc, "description", desc)
     header = (f"{scaled.name}: {desc.name} scaled by limbsim.models.scaling (seed 002 §2.2, Tables 2.1-2.2).\n"
               f"Arguments: {kwargs or 'Phantom defaults'}.\nRule: lengths x s per segment, mass x s^3 (or x M/64.58 "
               "with a body mass), inertia x (m'/m) s^2; limits, rotors and friction kept.")
