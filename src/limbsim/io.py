@@ -8,7 +8,9 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text"]
+import numpy as np
+
+__all__ = ["atomic_path", "atomic_write_text", "format_floats"]
 
 
 @contextlib.contextmanager
@@ -46,3 +48,16 @@ def atomic_write_text(target: str | Path, text: str) -> Path:
     with atomic_path(target) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(target)
+
+
+def format_floats(values) -> str:
+    """Numbers as space-separated text that reads back to the same doubles (``%.17g``), for XML exports.
+
+    Examples
+    --------
+    >>> format_floats([0.1, 2])
+    '0.10000000000000001 2'
+    >>> format_floats(1.5)
+    '1.5'
+    """
+    return " ".join(f"{float(v):.17g}" for v in np.atleast_1d(values))

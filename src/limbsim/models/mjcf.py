@@ -61,6 +61,7 @@ import mujoco
 import numpy as np
 
 from .._checks import as_array
+from ..io import format_floats as _fmt
 from .description import BASE
 
 if TYPE_CHECKING:
@@ -237,10 +238,6 @@ def fingertips(robot: "Robot") -> list[str]:
     """
     parents = {f.antecedent for f in robot.description.frames}
     return [f.name for f in robot.description.frames if not f.is_joint and f.name not in parents]
-
-
-def _fmt(values) -> str:
-    return " ".join(f"{float(v):.17g}" for v in np.atleast_1d(values))
 
 
 def _quat(R: np.ndarray) -> np.ndarray:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..io import atomic_write_text
+from ..io import atomic_write_text, format_floats
 from .description import BASE, RobotDescription
 from .kk import kk_transform
 
@@ -29,8 +29,7 @@ _UNBOUNDED = 1e9  # URDF requires finite effort and velocity limits
 
 def _origin(parent: ET.Element, T: np.ndarray) -> None:
     rpy = pin.rpy.matrixToRpy(T[:3, :3])
-    ET.SubElement(parent, "origin", xyz=" ".join(f"{v:.17g}" for v in T[:3, 3]),
-                  rpy=" ".join(f"{v:.17g}" for v in rpy))
+    ET.SubElement(parent, "origin", xyz=format_floats(T[:3, 3]), rpy=format_floats(rpy))
 
 
 def urdf_string(desc: RobotDescription) -> str:
@@ -66,7 +65,7 @@ def urdf_string(desc: RobotDescription) -> str:
         link = ET.SubElement(root, "link", name=f.name)
         if f.mass > 0:
             inertial = ET.SubElement(link, "inertial")
-            ET.SubElement(inertial, "origin", xyz=" ".join(f"{v:.17g}" for v in f.com), rpy="0 0 0")
+            ET.SubElement(inertial, "origin", xyz=format_floats(f.com), rpy="0 0 0")
             ET.SubElement(inertial, "mass", value=f"{f.mass:.17g}")
             xx, yy, zz, xy, xz, yz = f.inertia
             ET.SubElement(inertial, "inertia", ixx=f"{xx:.17g}", ixy=f"{xy:.17g}", ixz=f"{xz:.17g}",
