@@ -32,3 +32,17 @@ def test_urdf_round_trip_same_poses_and_mass_matrix(robot, rng, tmp_path):
 def test_export_leaves_nothing_half_written(hand9, tmp_path):
     export_urdf(hand9, tmp_path / "a.urdf")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.urdf"]
+
+
+def test_written_files_get_the_umask_mode_not_mkstemp_0600(hand9, tmp_path):
+    import os
+    import stat
+
+    from limbsim.io import atomic_write_text
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    expected = 0o666 & ~mask
+    assert expected != 0o600  # the usual umasks (022, 002) make the check meaningful
+    for path in (export_urdf(hand9, tmp_path / "a.urdf"), atomic_write_text(tmp_path / "b.txt", "x")):
+        assert stat.S_IMODE(path.stat().st_mode) == expected

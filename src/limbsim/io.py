@@ -13,13 +13,25 @@ import numpy as np
 __all__ = ["atomic_path", "atomic_write_text", "format_floats"]
 
 
+def _current_umask() -> int:
+    # The umask can only be read by setting it; done once, at import, so that no write opens
+    # a window in which another thread would create files under the temporary umask.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_UMASK = _current_umask()
+
+
 @contextlib.contextmanager
 def atomic_path(target: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside `target`; rename it onto `target` on success.
 
     Whatever writes to the yielded path (numpy, matplotlib, a C compiler) leaves
     nothing half written behind if it fails: the temporary file is removed and
-    `target` is untouched.
+    `target` is untouched. The file gets the mode a plain ``open`` would give it
+    (0666 less the process umask at import), not ``mkstemp``'s owner-only 0600.
 
     Examples
     --------
@@ -37,6 +49,8 @@ def atomic_path(target: str | Path) -> Iterator[Path]:
     tmp = Path(name)
     try:
         yield tmp
+        # mkstemp makes the file owner-only (0600); give it the mode open() would have.
+        os.chmod(tmp, 0o666 & ~_UMASK)
         os.replace(tmp, target)
     finally:
         if tmp.exists():
