@@ -11,21 +11,6 @@ __all__ = ["plot_run", "plot_force_errors"]
 _AXES = "xyz"
 
 
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path: Path) -> Path:
-    from ..viz.save import save_figure   # matplotlib is imported only when a figure is drawn
-
-    return save_figure(fig, path)
-
-
 def _shade_phases(ax, supervisor) -> None:
     """Shade the supervisor's phases behind a time plot."""
     if supervisor is None:
@@ -45,7 +30,10 @@ def plot_run(run, path: str | Path, title: str) -> Path:
     The three panels are the thesis's set-point (Figs 3.10, 3.14), force and
     control-effort (Figs 3.11, 3.15) plots in one figure.
     """
-    plt = _pyplot()
+    from ..viz.save import save_figure  # loads matplotlib (Agg) only when a figure is drawn
+
+    import matplotlib.pyplot as plt
+
     res = run.result
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -79,13 +67,16 @@ def plot_run(run, path: str | Path, title: str) -> Path:
     note = f" — diverged at t = {res.t[-1]:.3g} s" if run.diverged else ""
     fig.suptitle(title + note, fontsize=10)
     fig.tight_layout()
-    return _save(fig, Path(path))
+    return save_figure(fig, path)
 
 
 def plot_force_errors(run, path: str | Path, title: str) -> Path:
     """Cartesian force errors per fingertip and axis (Figs 3.6–3.8): set-point minus the controller's
     measure (what the thesis plots) and set-point minus the true contact force."""
-    plt = _pyplot()
+    from ..viz.save import save_figure  # loads matplotlib (Agg) only when a figure is drawn
+
+    import matplotlib.pyplot as plt
+
     k = len(run.points)
     fig, axes = plt.subplots(k, 3, figsize=(10, 2.4 * k + 0.6), sharex=True, squeeze=False)
     for i, point in enumerate(run.points):
@@ -101,4 +92,4 @@ def plot_force_errors(run, path: str | Path, title: str) -> Path:
     note = f" — diverged at t = {run.result.t[-1]:.3g} s" if run.diverged else ""
     fig.suptitle(title + note, fontsize=10)
     fig.tight_layout()
-    return _save(fig, Path(path))
+    return save_figure(fig, path)
