@@ -15,7 +15,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..viz.save import save_figure  # noqa: E402
@@ -144,7 +143,7 @@ def _time_plot(ctx: ReportContext, scene, record) -> tuple[str, str]:
 
 def _stills(ctx: ReportContext, scene, record) -> list[tuple[str, str]]:
     """One rendered frame per distinct phase, side by side in one PNG (skipped without OpenGL)."""
-    from ..viz.render import OffscreenRenderer, gl_backend, save_png
+    from ..viz.render import OffscreenRenderer, gl_backend, render_at, save_png
 
     try:
         gl_backend()
@@ -154,15 +153,9 @@ def _stills(ctx: ReportContext, scene, record) -> list[tuple[str, str]]:
     phases = list(dict.fromkeys(name for name, _, _ in scene.phases))
     middle = {name: np.mean([0.5 * (s + e) for n, s, e in scene.phases if n == name]) for name in phases}
     size = (240, 180) if ctx.quick else (400, 300)
-    data = mujoco.MjData(scene.plant.model)
-    images = []
     with OffscreenRenderer(scene.plant.model, *size, camera="iso", lookat=scene.camera["lookat"],
                            distance=scene.camera["distance"], contact_forces=True) as renderer:
-        for name in phases:
-            row = int(np.searchsorted(record.t, middle[name]))
-            data.qpos[:] = record.qpos[min(row, len(record.t) - 1)]
-            mujoco.mj_forward(scene.plant.model, data)
-            images.append(renderer.render(data))
+        images = list(render_at(renderer, record.qpos, record.t, [middle[name] for name in phases], after=True))
     strip = np.concatenate(images, axis=1)
     file = f"mujoco_{scene.name}_stills.png"
     save_png(ctx.out_dir / file, strip)

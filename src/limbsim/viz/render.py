@@ -29,8 +29,8 @@ import numpy as np
 
 from ..io import atomic_path
 
-__all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "save_png", "frame_times",
-           "Motion", "motion_from_file", "framing"]
+__all__ = ["gl_backend", "OffscreenRenderer", "CAMERAS", "write_video", "render_states", "render_at", "save_png",
+           "frame_times", "Motion", "motion_from_file", "framing"]
 
 #: Camera presets: azimuth and elevation [deg] around the scene's look-at point.
 CAMERAS = {
@@ -161,17 +161,47 @@ def render_states(renderer: OffscreenRenderer, qpos: np.ndarray, times: np.ndarr
     ------
     (height, width, 3) uint8 ndarray
     """
+    frames = frame_times(times, fps)
+    for k, image in enumerate(render_at(renderer, qpos, times, frames)):
+        yield image
+        if progress is not None:
+            progress((k + 1) / len(frames))
+
+
+def render_at(renderer: OffscreenRenderer, qpos: np.ndarray, times: np.ndarray, at_times,
+              after: bool = False):
+    """Yield one image of a recorded motion at each of `at_times`.
+
+    Parameters
+    ----------
+    renderer : OffscreenRenderer
+    qpos : (m, nq) ndarray
+        Full MuJoCo configurations at `times`.
+    times : (m,) ndarray
+        Increasing sample times [s].
+    at_times : (k,) array_like
+        When to show the motion [s].
+    after : bool
+        Which sample shows a time: False, the latest at or before it (a video frame,
+        within 1e-12 s); True, the first at or after it (a still of a phase).
+        Either is clamped to the record.
+
+    Yields
+    ------
+    (height, width, 3) uint8 ndarray
+    """
     if qpos.ndim != 2 or qpos.shape[1] != renderer.model.nq or len(times) != len(qpos):
         raise ValueError(f"qpos must be (m, {renderer.model.nq}) with one row per time, got {qpos.shape}")
+    at_times = np.asarray(at_times, float)
+    if after:
+        rows = np.minimum(np.searchsorted(times, at_times), len(times) - 1)
+    else:
+        rows = np.maximum(np.searchsorted(times, at_times + 1e-12, side="right") - 1, 0)
     data = mujoco.MjData(renderer.model)
-    frames = frame_times(times, fps)
-    rows = np.searchsorted(times, frames + 1e-12, side="right") - 1
-    for k, row in enumerate(rows):
-        data.qpos[:] = qpos[max(row, 0)]
+    for row in rows:
+        data.qpos[:] = qpos[row]
         mujoco.mj_forward(renderer.model, data)
         yield renderer.render(data)
-        if progress is not None:
-            progress((k + 1) / len(rows))
 
 
 def frame_times(times: np.ndarray, fps: float) -> np.ndarray:
