@@ -82,17 +82,9 @@ def animate(
 
 def _phase_stills(renderer, motion, phases, directory: Path) -> list[Path]:
     """One PNG at the middle of every phase (the whole motion's middle when there are none)."""
-    import mujoco
-    import numpy as np
-
-    from ..viz.render import save_png
+    from ..viz.render import render_at, save_png
 
     moments = [(name, 0.5 * (start + end)) for name, start, end in phases] or [("middle", motion.times.mean())]
-    data = mujoco.MjData(motion.model)
-    paths = []
-    for k, (name, t) in enumerate(moments):
-        row = int(np.clip(np.searchsorted(motion.times, t), 0, len(motion.times) - 1))
-        data.qpos[:] = motion.qpos[row]
-        mujoco.mj_forward(motion.model, data)
-        paths.append(save_png(directory / f"{k:02d}_{name}.png", renderer.render(data)))
-    return paths
+    images = render_at(renderer, motion.qpos, motion.times, [t for _, t in moments], after=True)
+    return [save_png(directory / f"{k:02d}_{name}.png", image)
+            for k, ((name, _), image) in enumerate(zip(moments, images))]
