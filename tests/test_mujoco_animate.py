@@ -54,6 +54,19 @@ def test_replay_of_a_csv_needs_the_robot(tmp_path, hand9):
     assert motion.qpos.shape == (21, 9)
 
 
+def test_replay_needs_only_times_and_joint_positions(tmp_path, hand9):
+    """Hand-made files (say, from MATLAB) replay: t and q_<joint> columns, or an NPZ of t, q, robot."""
+    result = _pinocchio_like_result(hand9, duration=0.2)
+    reversed_joints = hand9.joint_names[::-1]
+    table = np.column_stack([result.t, result.q[:, ::-1]])
+    (tmp_path / "bare.csv").write_text("t," + ",".join(f"q_{j}" for j in reversed_joints) + "\n"
+                                       + "\n".join(",".join(f"{v:.17g}" for v in row) for row in table) + "\n")
+    np.savez(tmp_path / "bare.npz", t=result.t, q=result.q, robot="hand9")
+    full = motion_from_file(result.save_npz(tmp_path / "full.npz"))
+    for path, robot in [(tmp_path / "bare.csv", "hand9"), (tmp_path / "bare.npz", None)]:
+        np.testing.assert_allclose(motion_from_file(path, robot=robot).qpos, full.qpos, atol=1e-15)
+
+
 def test_result_files_round_trip_and_bad_ones_name_what_is_missing(tmp_path, hand9):
     result = _pinocchio_like_result(hand9, duration=0.1)
     back = SimulationResult.load_csv(result.save_csv(tmp_path / "r.csv"), robot="hand9")

@@ -300,7 +300,9 @@ def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
     path : str or Path
         An NPZ written by ``SimulationResult.save_npz`` (Pinocchio runs) or by a
         MuJoCo scene's ``Record.save`` (then the whole scene is replayed), or a
-        CSV of ``SimulationResult.save_csv``. Joints are matched by name.
+        CSV of ``SimulationResult.save_csv``. Only the times and joint positions are
+        needed: an NPZ with ``t``, ``q`` and ``robot`` (``joint_names`` optional), or a
+        CSV with columns ``t`` and ``q_<joint>``, replays too. Joints are matched by name.
     robot : str, optional
         Robot name or description file; needed for a CSV, which does not name it.
 
@@ -313,40 +315,52 @@ def motion_from_file(path: str | Path, robot: str | None = None) -> Motion:
     ValueError
         If the file is not such a result, naming what is missing.
     """
+    import json
+
     from ..models.mjcf import build_mujoco_model
     from ..robot import load
     from ..sim.mujoco_sim import MujocoPlant
-    from ..sim.result import SimulationResult
 
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".npz":
-        result = SimulationResult.load_npz(path)
+        # Not SimulationResult.load_npz: a replay needs only t and q, not the whole log.
         with np.load(path, allow_pickle=False) as z:
-            # A MuJoCo Record stores the full configuration beside the result's arrays.
-            qpos = z["qpos"] if "qpos" in z else None
-        meta = result.meta
+            missing = [k for k in ("t", "q", "robot") if k not in z]
+            if missing:
+                raise ValueError(f"{path.name}: not a limbsim result (missing {', '.join(missing)})")
+            meta = json.loads(str(z["meta"])) if "meta" in z else {}
+            times, q, name = z["t"], z["q"], str(z["robot"])
+            names = [str(j) for j in z["joint_names"]] if "joint_names" in z else None
+            qpos = z["qpos"] if "qpos" in z else None  # a MuJoCo Record's full configuration
         if qpos is not None and "scene" in meta:
             from ..sim.mujoco_scenes import make_scene
 
             scene = make_scene(meta["scene"], quick=bool(meta.get("quick", False)))
             if scene.plant.model.nq != qpos.shape[1]:
                 raise ValueError(f"{path.name}: qpos does not fit scene {meta['scene']!r}")
-            return Motion(scene.plant.model, result.t, qpos,
+            return Motion(scene.plant.model, times, qpos,
                           dict(lookat=scene.camera["lookat"], distance=scene.camera["distance"]), meta["scene"])
-        robot = robot or result.robot
+        robot = robot or name
     elif suffix == ".csv":
         if robot is None:
             raise ValueError("robot: a CSV result does not name its robot; give it")
-        result = SimulationResult.load_csv(path)
+        with open(path, encoding="utf-8") as fh:
+            header = fh.readline().strip().split(",")
+            table = np.loadtxt(fh, delimiter=",", ndmin=2)
+        if header[0] != "t":
+            raise ValueError(f"{path.name}: the first column must be t, got {header[0]!r}")
+        picked = [i for i, h in enumerate(header) if h.startswith("q_") and not h.startswith("q_ref_")]
+        times, q, names = table[:, 0], table[:, picked], [header[i][2:] for i in picked]
     else:
         raise ValueError(f"path must be a .npz or .csv result, got {path.name!r}")
     plant_robot = load(robot)
-    columns = {name: i for i, name in enumerate(result.joint_names)}
+    names = plant_robot.joint_names if names is None else names
+    columns = {name: i for i, name in enumerate(names)}
     missing = [j for j in plant_robot.joint_names if j not in columns]
     if missing:
         raise ValueError(f"{path.name}: no q columns for joints {missing} of robot {plant_robot.name!r}")
-    times, q = np.asarray(result.t, float), result.q
+    times = np.asarray(times, float)
     if q.ndim != 2 or q.shape[1] != len(columns) or len(q) != len(times):
         raise ValueError(f"{path.name}: q must be (m, {len(columns)}) with one row per time, got {q.shape}")
     model = build_mujoco_model(plant_robot, floor=False)
