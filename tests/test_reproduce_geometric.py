@@ -27,6 +27,6 @@ def test_failing_section_is_reported_not_fatal(tmp_path):
 
 
 def test_pipes_in_cells_do_not_break_the_table():
-    md = render_markdown([Section("s", comparisons=[Comparison("max |e|", "1", "2", True)])], 0.0)
+    md = render_markdown([Section("s", comparisons=[Comparison("max |e|", "1", "2", True)])])
     row = next(line for line in md.splitlines() if line.startswith("| max"))
     assert row.count(" | ") == 4

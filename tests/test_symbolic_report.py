@@ -1,5 +1,7 @@
 """The "symbolic" report section: regenerated eqs against the thesis and its errata."""
 
+from pathlib import Path
+
 import numpy as np
 
 from limbsim.reproduce import SECTIONS
@@ -19,6 +21,12 @@ def test_symbolic_section_reproduces_eqs_1_24_1_26_and_finds_errata(tmp_path):
     assert rows["hand9 thumb_tip P_y"].agrees is True
     counts = [c for c in section.comparisons if "number of base parameters" in c.quantity]
     assert counts and all(c.agrees is not None for c in counts)
+    # Every difference in this section is a thesis erratum that docs/errata.md shows, and says which.
+    errata = (Path(__file__).parents[1] / "docs" / "errata.md").read_text()
+    for c in section.comparisons:
+        if c.agrees is False:
+            heading, _, item = c.erratum.partition(", item ")
+            assert f"## {heading}" in errata and item.isdigit(), (c.quantity, c.erratum)
     for name, _ in section.figures:
         assert (tmp_path / name).stat().st_size > 0
 

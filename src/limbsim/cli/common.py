@@ -11,7 +11,8 @@ from typing import NoReturn
 import typer
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+from rich.progress import (BarColumn, Progress, SpinnerColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
 from rich.text import Text
 
 from .. import ModelFileError, load
@@ -66,9 +67,9 @@ def fail(message: str, code: int = 2) -> NoReturn:
 
 
 def progress_bar() -> Progress:
-    """Progress display of a run that reports its fraction done: step, bar, percentage, time elapsed."""
-    return Progress(TextColumn("{task.description}", markup=False), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                    TimeElapsedColumn(), console=console)
+    """Progress display of a run that reports its fraction done: step, bar, percentage, time elapsed and left."""
+    return Progress(TextColumn("{task.description}", markup=False), BarColumn(), TaskProgressColumn(),
+                    TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(), console=console)
 
 
 def progress_spinner(transient: bool = False) -> Progress:

@@ -7,14 +7,16 @@ from pathlib import Path
 import typer
 
 from ..reproduce import SECTIONS, write_report
-from .common import console, fail, output_errors, progress_spinner
+from ..reproduce.report import Tally
+from .common import console, fail, output_errors, progress_bar
 from .main import app
 
 
 @app.command()
 def reproduce(
     out: Path = typer.Option(Path("report"), "--out", "-o", help="Directory for report.md and its figures."),
-    only: list[str] = typer.Option(None, "--only", help=f"Run only these sections: {', '.join(SECTIONS)}."),
+    only: list[str] = typer.Option(None, "--only", help=f"Run only these sections: {', '.join(SECTIONS)}; "
+                                   "they replace their earlier versions in an existing report, the others stay."),
     quick: bool = typer.Option(False, "--quick", help="Coarser settings, for a fast look."),
 ) -> None:
     """Regenerate the theses' figures and tables beside the thesis values."""
@@ -24,12 +26,14 @@ def reproduce(
         if unknown:
             fail(f"--only: unknown section(s) {unknown}; sections are {list(SECTIONS)}")
         chosen = {k: SECTIONS[k] for k in only}
-    with output_errors("--out", out), progress_spinner() as bar:
-        task = bar.add_task("reproduce", total=None)
-        report, sections = write_report(out, chosen, progress=lambda m: bar.update(task, description=m), quick=quick)
+    with output_errors("--out", out), progress_bar() as bar:
+        # One unit per section: the sections differ in length, so the percentage and the ETA are coarse.
+        task = bar.add_task("reproduce", total=len(chosen))
+        report, sections = write_report(out, chosen, progress=lambda m: bar.update(task, description=m), quick=quick,
+                                        merge=bool(only), order=list(SECTIONS),
+                                        section_done=lambda key, section: bar.advance(task))
     failed = [s.title for s in sections if s.error]
-    differ = sum(c.agrees is False for s in sections for c in s.comparisons)
-    agree = sum(c.agrees is True for s in sections for c in s.comparisons)
-    console.print(f"wrote {report}: {len(sections)} section(s), {agree} agree, {differ} differ")
+    tally = sum((Tally.of(s.comparisons) for s in sections), Tally(0, 0, 0, 0))
+    console.print(f"wrote {report}: {len(sections)} section(s) run, {tally.total} comparisons: {tally}")
     if failed:
         fail(f"section(s) failed to run: {failed} (see the report)", code=1)

@@ -36,7 +36,8 @@ def run(ctx: ReportContext) -> Section:
     comparisons.append(Comparison(
         "hand9 thumb_tip by eq 1.28 as printed: max abs(model − eq 1.28) [m]", "eq 1.28 (printed)",
         fmt(worst_printed), False,
-        "erratum 2: eq 1.28 prints sin(q10 − q11) and P_z = P_x (erratum 1); eq 2.30 corrected is exact"))
+        "eq 1.28 prints sin(q10 − q11) and P_z = P_x (erratum 1); eq 2.30 corrected is exact",
+        "hand9 (seed 000), item 2"))
 
     arm = load("arm15")
     ctx.progress("geometric: arm15 at zero")

@@ -136,8 +136,17 @@ def _terms(expr: sp.Expr) -> set:
     return set(sp.Add.make_args(expr)) - {sp.Integer(0)}
 
 
-def _term_comparison(quantity: str, source: str, ours: sp.Expr, thesis: sp.Expr) -> Comparison:
-    """A row saying which terms the thesis and limbsim share, and which only one of them has."""
+#: docs/errata.md entries that show the printed closed forms wrong, by equation and coordinate.
+ERRATA = {("1.28", "x"): "hand9 (seed 000), item 2", ("1.28", "z"): "hand9 (seed 000), item 1",
+          "dynamics": "Symbolic models (seed 000), item 2", "hand9 count": "Symbolic models (seed 000), item 3",
+          "arm15 count": "Symbolic models (seed 000), item 4"}
+
+
+def _term_comparison(quantity: str, source: str, ours: sp.Expr, thesis: sp.Expr, erratum: str = "") -> Comparison:
+    """A row saying which terms the thesis and limbsim share, and which only one of them has.
+
+    `erratum` names the docs/errata.md entry that explains a difference (read only if they differ).
+    """
     agrees = group_trig(ours - thesis) == 0
     mine, theirs = _terms(ours), _terms(thesis)
     common = mine & theirs
@@ -146,7 +155,7 @@ def _term_comparison(quantity: str, source: str, ours: sp.Expr, thesis: sp.Expr)
     if not agrees:
         note = (f"{len(common)} terms in common; only in the thesis: {show(theirs - mine) or '—'}; "
                 f"only in limbsim: {show(mine - theirs) or '—'}")
-    return Comparison(quantity, f"{source}: {sp.sstr(thesis)}"[:160], sp.sstr(ours)[:160], agrees, note)
+    return Comparison(quantity, f"{source}: {sp.sstr(thesis)}"[:160], sp.sstr(ours)[:160], agrees, note, erratum)
 
 
 def run(ctx: ReportContext) -> Section:
@@ -167,7 +176,7 @@ def run(ctx: ReportContext) -> Section:
         for c, axis in enumerate("xyz"):
             ours = group_trig(tips[12 * k + 4 * c + 3].xreplace(offsets))
             comparisons.append(_term_comparison(f"hand9 {tip} P_{axis}", f"eq {eq}", ours,
-                                                _thesis(coords[axis], shift)))
+                                                _thesis(coords[axis], shift), ERRATA.get((eq, axis), "")))
 
     ctx.progress("symbolic: inertia matrix and gravity (eqs 1.39-1.44)")
     base = base_parameters(hand, states=states)
@@ -181,21 +190,22 @@ def run(ctx: ReportContext) -> Section:
             a, b = joints.index(i + shift), joints.index(j + shift)
             ours = _in_base_parameters(A[a * n + b], base)
             comparisons.append(_term_comparison(f"hand9 A({i + shift},{j + shift})", f"eq {eq} A{i}{j}",
-                                                ours, _thesis(text, shift)))
+                                                ours, _thesis(text, shift), ERRATA["dynamics"]))
     for eq, (shift, entries) in GRAVITY.items():
         for i, text in entries.items():
             ours = _in_base_parameters(Q[joints.index(i + shift)].xreplace(no_lateral_gravity), base)
             comparisons.append(_term_comparison(f"hand9 Q({i + shift})", f"eq {eq} Q{i}", ours,
-                                                _thesis(text, shift)))
+                                                _thesis(text, shift), ERRATA["dynamics"]))
 
     ctx.progress("symbolic: base-parameter counts")
     per_finger = Counter(hand.description.frames[j - 1].name.split("_")[0] for j in _frame_numbers(base))
     for finger, count in TABLE_1_2.items():
         comparisons.append(Comparison(f"hand9 {finger} finger: number of base parameters", f"Table 1.2: {count}",
-                                      str(per_finger.get(finger, 0)), per_finger.get(finger, 0) == count))
+                                      str(per_finger.get(finger, 0)), per_finger.get(finger, 0) == count,
+                                      erratum=ERRATA["hand9 count"]))
     comparisons.append(Comparison("hand9: number of base parameters (11 standard per joint, 99 in all)",
                                   "§1.5.3 / Table 1.2: 30", f"{base.rank} (Khalil's rules: {khalil_rule_count(hand)})",
-                                  base.rank == 30, "see the explanation below"))
+                                  base.rank == 30, "see the explanation below", ERRATA["hand9 count"]))
 
     arm_text = ""
     try:
@@ -210,7 +220,7 @@ def run(ctx: ReportContext) -> Section:
         thesis_total = sum(thesis_rows.values())
         comparisons.append(Comparison("arm15: number of base parameters", f"Table 3.1: {thesis_total} entries",
                                       f"{arm_base.rank} (Khalil's rules: {khalil_rule_count(arm)})",
-                                      arm_base.rank == thesis_total, "row by row below"))
+                                      arm_base.rank == thesis_total, "row by row below", ERRATA["arm15 count"]))
         # The description inserts a fixed frame thumb_base (15), so thesis rows 15-18 are frames 16-19.
         frame_of_row = {j: j if j <= 14 else j + 1 for j in thesis_rows}
         lines = ["| Table 3.1 row | arm15 frame | thesis entries | limbsim base parameters |", "|---|---|---|---|"]
