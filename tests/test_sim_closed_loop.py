@@ -128,6 +128,7 @@ def test_set_points_are_limited_to_the_joint_ranges(hand9):
     res = simulate(hand9, ComputedTorque(hand9, kp=400.0, kv=40.0), rest_to_rest(hand9.q_zero, goal, 0.2), 0.3)
     assert np.all(res.q_ref <= hand9.q_max + 1e-15)
     assert set(res.meta["limited_joints"]) == set(hand9.joint_names)
+    assert res.meta["controller_title"] == "computed torque"  # what figure titles show, not the class name
 
 
 def test_result_csv_has_one_row_per_sample(hand9, tmp_path):

@@ -85,6 +85,8 @@ class Controller(ABC):
     """
 
     stateful: bool = False
+    #: What the controller is called in figures and summaries (a class name is not a title).
+    title: str = "controller"
 
     def __init__(self, n: int, tau_max=None):
         if not isinstance(n, (int, np.integer)) or n < 1:

@@ -113,6 +113,8 @@ class ComputedTorque(Controller):
     0.007
     """
 
+    title = "computed torque"
+
     def __init__(self, model: Robot, kp, kv, law: str = "tracking", compensate_friction: bool = True,
                  tau_max=None, velocity_band: float = 1e-3, deadband: float = 1e-4):
         super().__init__(model.n, tau_max)

@@ -159,6 +159,8 @@ class ExplicitForceControl(Controller):
     True
     """
 
+    title = "explicit force control"
+
     stateful = True
 
     def __init__(self, model: Robot, points: Sequence[tuple[str, Sequence[float]]], force_reference, *,
@@ -355,6 +357,8 @@ class HybridForcePosition(Controller):
     >>> bool(np.allclose(hyb.torque(0.0, q, 0 * q, ref), ctc.torque(0.0, q, 0 * q, ref)))
     True
     """
+
+    title = "hybrid force/position control"
 
     stateful = True
 

@@ -43,6 +43,8 @@ class PDGravity(Controller):
     True
     """
 
+    title = "PD + gravity compensation"
+
     def __init__(self, model: Robot, kp, kv, tau_max=None):
         super().__init__(model.n, tau_max)
         self.model = model

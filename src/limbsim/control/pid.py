@@ -50,6 +50,8 @@ class PID(Controller):
     [0.0]
     """
 
+    title = "decentralised PID"
+
     stateful = True
 
     def __init__(self, kp, kv, ki, n: int, tau_max=None):

@@ -230,6 +230,8 @@ class GraspSupervisor(Controller):
     ('approach', False)
     """
 
+    title = "grasp supervisor"
+
     stateful = True
 
     def __init__(self, model: Robot, sensor: Sensor, plan: GraspPlan, position: ComputedTorque | None = None,

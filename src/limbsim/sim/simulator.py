@@ -259,7 +259,7 @@ def simulate(
         return np.concatenate([y[n:], accel(t, y[:n], y[n:], tau)])
 
     meta = {
-        "plant": robot.name, "controller": type(controller).__name__,
+        "plant": robot.name, "controller": type(controller).__name__, "controller_title": getattr(controller, "title", type(controller).__name__),
         "law": getattr(controller, "law", None), "model": getattr(getattr(controller, "model", None), "name", None),
         "control_rate": control_rate, "integrator": integrator, "step": h if integrator == "rk4" else None,
         "rtol": rtol, "atol": atol, "duration": duration,

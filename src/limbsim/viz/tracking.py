@@ -86,7 +86,8 @@ def plot_errors(result: SimulationResult, path: str | Path) -> Path:
     def plot_joint(ax, j):
         ax.plot(result.t, err[:, j], label=f"{result.joint_names[j]} (max {np.abs(err[:, j]).max():.2e})")
 
-    return _group_panels(result, path, f"{result.robot}: tracking errors ({result.meta.get('controller', '')})",
+    controller = result.meta.get("controller_title") or result.meta.get("controller", "")
+    return _group_panels(result, path, f"{result.robot}: tracking errors ({controller})",
                          "e [rad]", plot_joint, scientific=True)
 
 
