@@ -121,16 +121,18 @@ def _arm_tracking_rows(scene, record) -> list[Comparison]:
 
 def _time_plot(ctx: ReportContext, scene, record) -> tuple[str, str]:
     obj = record.bodies[scene.target]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    ax1.plot(record.t, 1e3 * (obj[:, 2] - obj[0, 2]), label=f"{scene.target} height")
-    ax1.plot(record.t, record.touch.sum(axis=1), label="fingertip touch [N]")
-    ax1.set_ylabel("height [mm] / force [N]")
-    ax1.legend(loc="upper right")
+    # Height [mm] and force [N] on separate axes: on one, a 1 N grip is invisible beside a 50 mm lift.
+    fig, (ax1, ax_force, ax2) = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+    ax1.plot(record.t, 1e3 * (obj[:, 2] - obj[0, 2]))
+    ax1.set_ylabel(f"{scene.target} height [mm]")
+    ax_force.plot(record.t, record.touch.sum(axis=1), color="C1")
+    ax_force.set_ylabel("fingertip touch [N]")
     joints, _ = scene.tracked
     ax2.semilogy(record.t, np.maximum(np.abs(record.q_ref - record.q)[:, joints].max(axis=1), 1e-12))
     ax2.set_ylabel("max |q_ref − q| [rad]")
     ax2.set_xlabel("t [s]")
-    for ax in (ax1, ax2):
+    for ax in (ax1, ax_force, ax2):
+        ax.grid(alpha=0.3)
         for name, start, _ in scene.phases:
             ax.axvline(start, color="0.8", lw=0.8)
     for name, start, end in scene.phases:
@@ -142,8 +144,8 @@ def _time_plot(ctx: ReportContext, scene, record) -> tuple[str, str]:
 
 
 def _stills(ctx: ReportContext, scene, record) -> list[tuple[str, str]]:
-    """One rendered frame per distinct phase, side by side in one PNG (skipped without OpenGL)."""
-    from ..viz.render import OffscreenRenderer, gl_backend, render_at, save_png
+    """One rendered frame per distinct phase, titled with the phase, in a grid (skipped without OpenGL)."""
+    from ..viz.render import OffscreenRenderer, gl_backend, render_at
 
     try:
         gl_backend()
@@ -152,11 +154,22 @@ def _stills(ctx: ReportContext, scene, record) -> list[tuple[str, str]]:
         return []
     phases = list(dict.fromkeys(name for name, _, _ in scene.phases))
     middle = {name: np.mean([0.5 * (s + e) for n, s, e in scene.phases if n == name]) for name in phases}
-    size = (240, 180) if ctx.quick else (400, 300)
+    size = (320, 240) if ctx.quick else (480, 360)
+    # A brighter headlight than MuJoCo's default: the scenes' dark palm plate and links read as black otherwise.
+    scene.plant.model.vis.headlight.ambient[:] = 0.45
+    scene.plant.model.vis.headlight.diffuse[:] = 0.7
     with OffscreenRenderer(scene.plant.model, *size, camera="iso", lookat=scene.camera["lookat"],
                            distance=scene.camera["distance"], contact_forces=True) as renderer:
         images = list(render_at(renderer, record.qpos, record.t, [middle[name] for name in phases], after=True))
-    strip = np.concatenate(images, axis=1)
+    cols = min(3, len(images))
+    rows = -(-len(images) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols, 2.8 * rows), squeeze=False)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    for ax, name, image in zip(axes.flat, phases, images):
+        ax.imshow(image)
+        ax.set_title(f"{name} (t = {middle[name]:.2f} s)", fontsize=9)
+    fig.tight_layout()
     file = f"mujoco_{scene.name}_stills.png"
-    save_png(ctx.out_dir / file, strip)
+    save_figure(fig, ctx.out_dir / file)
     return [(file, f"{scene.name}: one frame per phase ({', '.join(phases)}), contact forces as arrows")]
