@@ -35,7 +35,7 @@ def plot_run(run, path: str | Path, title: str) -> Path:
     import matplotlib.pyplot as plt
 
     res = run.result
-    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
+    fig, axes = plt.subplots(3, 1, figsize=(11, 9), sharex=True)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j, name in enumerate(res.joint_names):
         c = colours[j % len(colours)]
@@ -48,7 +48,8 @@ def plot_run(run, path: str | Path, title: str) -> Path:
         for j in range(res.q.shape[1]):
             axes[0].plot(h["t"][:m], np.degrees(h["q_ref"][:m, j]), color=colours[j % len(colours)], ls=":", lw=0.8)
     axes[0].set_ylabel("joint angle [°]\n(solid q, dashed/dotted set-point)")
-    axes[0].legend(fontsize=6, ncol=3, loc="lower right")
+    # Legends beside the panels, not on them: inside, they hid the curves they name.
+    axes[0].legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for k, point in enumerate(run.points):
         c = colours[k % len(colours)]
         axes[1].plot(run.t, np.linalg.norm(run.force_ref[:, k], axis=1), color=c, ls="--", label=f"{point} set-point")
@@ -56,10 +57,15 @@ def plot_run(run, path: str | Path, title: str) -> Path:
                      label=f"{point} controller's measure")
         axes[1].plot(run.t, np.linalg.norm(run.force_true[:, k], axis=1), color=c, label=f"{point} true (contact model)")
     axes[1].set_ylabel("|fingertip force| [N]")
-    axes[1].legend(fontsize=6, ncol=3, loc="upper right")
+    # Headroom above the largest force, so that a held set-point is not drawn on the frame.
+    peak = max(float(np.nanmax(np.linalg.norm(f, axis=2), initial=0.0))
+               for f in (run.force_ref, run.force_estimate, run.force_true))
+    if np.isfinite(peak) and peak > 0:
+        axes[1].set_ylim(-0.05 * peak, 1.2 * peak)
+    axes[1].legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     for j, name in enumerate(res.joint_names):
         axes[2].plot(res.t, res.tau[:, j], color=colours[j % len(colours)], label=name)
-    axes[2].set_ylabel("joint torque [N·m]")
+    axes[2].set_ylabel("joint torque [N·m]\n(colours as the joints above)")
     axes[2].set_xlabel("t [s]")
     for ax in axes:
         _shade_phases(ax, supervisor)
