@@ -33,7 +33,7 @@ _KEYS = {"leader", "ratio", "offset"}
 
 #: Fields a follower frame does not take: its drive is its leader's (give them on the leader,
 #: reflected), and its speed follows from the leader's.
-FOLLOWER_FORBIDDEN = ("rotor_inertia", "viscous", "coulomb", "effort_limit", "velocity_limit")
+FOLLOWER_FORBIDDEN = ("rotor_inertia", "viscous", "coulomb", "effort_limit", "velocity_limit", "drive")
 
 
 @dataclass(frozen=True)

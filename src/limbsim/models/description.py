@@ -29,6 +29,7 @@ import numpy as np
 
 from .control_preset import parse_control
 from .coupling import FOLLOWER_FORBIDDEN, Coupling, coupling_problems, parse_coupling
+from .drive_train import DriveTrain, parse_drive
 from .names import RESERVED, identifier_problem
 from .hand import parse_hand
 from .segments import parse_segments
@@ -57,7 +58,7 @@ _FRAME_KEYS = {
     "name", "antecedent", "type", "gamma", "b", "alpha", "d", "theta", "r",
     "limits", "velocity_limit", "effort_limit",
     "mass", "com", "inertia", "rotor_inertia", "viscous", "coulomb", "note", "coupling",
-    "inertia_as_given",
+    "inertia_as_given", "drive",
 }
 _KK_KEYS = ("gamma", "b", "alpha", "d", "theta", "r")
 _ANGLE_KEYS = ("gamma", "alpha", "theta")
@@ -141,6 +142,9 @@ class Frame:
     inertia_as_given : bool
         The tensor is an imported file's, kept although its principal moments violate the triangle
         inequality (CAD exports do): the model then equals the file's (``docs/import.md``).
+    drive : DriveTrain or None
+        The joint's motor and gear (:mod:`limbsim.models.drive_train`); with one, ``rotor_inertia``
+        is its reflected inertia N² J.
     """
 
     name: str
@@ -165,6 +169,7 @@ class Frame:
     note: str = ""
     coupling: Coupling | None = None
     inertia_as_given: bool = False
+    drive: DriveTrain | None = None
 
     @property
     def is_joint(self) -> bool:
@@ -566,7 +571,7 @@ class _Validator:
             lower, upper = -math.inf, math.inf
             if "limits" in table:
                 self.fail(where, "field 'limits' is given for a fixed frame, which has no joint")
-            for key in ("rotor_inertia", "viscous", "coulomb", "velocity_limit", "effort_limit"):
+            for key in ("rotor_inertia", "viscous", "coulomb", "velocity_limit", "effort_limit", "drive"):
                 if key in table:
                     self.fail(where, f"field {key!r} is given for a fixed frame, which has no joint")
 
@@ -592,6 +597,14 @@ class _Validator:
                 self.fail(where, f"field {key!r} must be > 0, got {limits[key]}")
         if joint_type == "revolute" and math.isfinite(limits["velocity_limit"]):
             limits["velocity_limit"] *= scale
+        drive = None
+        if "drive" in table and joint_type != "fixed":
+            drive = parse_drive(table["drive"], where, self.fail, joint_type)
+            if "rotor_inertia" in table:
+                self.fail(where, "fields 'rotor_inertia' and 'drive' are both given: with a drive the "
+                                 "reflected inertia is the drive's ratio² · rotor_inertia")
+            elif drive is not None:
+                nonneg["rotor_inertia"] = drive.reflected_inertia
         coupling = None
         if "coupling" in table:
             coupling = parse_coupling(table["coupling"], where, self.fail, scale, joint_type)
@@ -601,7 +614,7 @@ class _Validator:
         return Frame(
             name=name, antecedent=antecedent, joint_type=joint_type, **kk,
             lower=lower, upper=upper, mass=mass, com=com, inertia=inertia,
-            note=note, coupling=coupling, inertia_as_given=as_given is True,
+            note=note, coupling=coupling, inertia_as_given=as_given is True, drive=drive,
             **nonneg, **limits,
         )
 

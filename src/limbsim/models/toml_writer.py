@@ -12,6 +12,7 @@ import numpy as np
 
 from .control_preset import control_to_toml
 from .description import RobotDescription
+from .drive_train import drive_to_toml
 from .hand import hand_to_toml
 from .segments import segments_to_toml
 from .visual import visuals_toml
@@ -80,9 +81,12 @@ def description_to_toml(desc: RobotDescription, header: str = "", relative_to=No
         if f.inertia_as_given:
             lines.append("inertia_as_given = true")
         if f.is_joint:
-            for key in ("rotor_inertia", "viscous", "coulomb"):
+            # A drive carries the rotor inertia (its N² J): writing both would be refused on reading.
+            for key in ("viscous", "coulomb") if f.drive else ("rotor_inertia", "viscous", "coulomb"):
                 if getattr(f, key):
                     lines.append(f"{key} = {_num(getattr(f, key))}")
+            if f.drive is not None:
+                lines.append(drive_to_toml(f.drive, _num, _str))
         if f.coupling is not None:
             c = f.coupling
             lines.append(f"coupling = {{ leader = {_str(c.leader)}, ratio = {_num(c.ratio)}, offset = {_num(c.offset)} }}")

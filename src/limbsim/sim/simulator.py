@@ -77,13 +77,17 @@ def limit_setpoints(q_ref, qd_ref, qdd_ref, q_min, q_max):
 class _Plant:
     """q̈ of the robot under a torque, friction included (allocation: one ABA output copy)."""
 
-    def __init__(self, robot: Robot, friction: JointFriction | None, coulomb_velocity: float):
-        """`friction` None: the smooth dynamics only (RK4 applies friction in its own step)."""
+    def __init__(self, robot: Robot, friction: JointFriction | None, coulomb_velocity: float, drive=None):
+        """`friction` None: the smooth dynamics only (RK4 applies friction in its own step).
+        `drive` (a DriveLayer) turns the held command into joint torque at each evaluation."""
         self.robot, self.model, self.data = robot, robot.model, robot.data
         self.friction = friction
         self.v_c = coulomb_velocity
+        self.drive = drive
 
     def acceleration(self, q: np.ndarray, qd: np.ndarray, tau: np.ndarray, f_ext=None) -> np.ndarray:
+        if self.drive is not None:  # back-EMF within the period: the command is held, the torque is not
+            tau = self.drive.joint_torque(tau, qd)
         f = self.friction
         if f is not None:
             tau = tau - f.viscous * qd - f.kinetic(np.abs(qd)) * np.clip(qd / self.v_c, -1.0, 1.0)
@@ -114,6 +118,7 @@ def simulate(
     friction: JointFriction | None = None,
     progress: Callable[[float], None] | None = None,
     external_forces: Callable[[float, np.ndarray, np.ndarray], list] | None = None,
+    drive=None,
 ) -> SimulationResult:
     """Run the closed loop robot + controller along a reference trajectory.
 
@@ -157,6 +162,11 @@ def simulate(
     external_forces : callable(t, q, qd) -> list of PointForce, optional
         Forces of the environment on the robot (a contact model), evaluated at
         every integrator stage and added to the forward dynamics.
+    drive : limbsim.dynamics.drive.DriveLayer, optional
+        The motors between controller and joints: the controller emits voltages or currents
+        (e.g. through :class:`~limbsim.dynamics.drive.DriveCommand`) and the plant applies the
+        torque of the motor's electrical equation, back-EMF included, at every integrator stage.
+        The log's ``tau`` is then the command [V or A].
 
     Returns
     -------
@@ -232,7 +242,9 @@ def simulate(
     # implicit step over that period (sim/friction.py): one friction solve per period keeps the cost low.
     stick_slip = StickSlip(robot.model, friction) if friction is not None and integrator == "rk4" else None
     log_q, log_qd, log_tau = (np.empty((ticks + 1, n)) for _ in range(3))
-    plant = _Plant(robot, None if integrator == "rk4" else friction, coulomb_velocity)
+    if drive is not None and drive.n != n:
+        raise ValueError(f"drive has {drive.n} joints, robot {robot.name!r} has {n}")
+    plant = _Plant(robot, None if integrator == "rk4" else friction, coulomb_velocity, drive)
     controller.reset()
 
     def reference_at(t: float) -> Reference:
@@ -264,6 +276,7 @@ def simulate(
         "control_rate": control_rate, "integrator": integrator, "step": h if integrator == "rk4" else None,
         "rtol": rtol, "atol": atol, "duration": duration,
         "limited_joints": [robot.joint_names[j] for j in np.flatnonzero(clipped.any(axis=0))],
+        "drive": None if drive is None else drive.command,
     }
 
     def partial(k: int) -> SimulationResult:
