@@ -6,6 +6,8 @@ through a transmission of ratio N)::
     i = (V − K_b N q̇) / R                   (voltage command; quasi-static current, L di/dt = 0)
     τ_m = K_t i,   τ = η N τ_m,   η = η_f if τ_m q̇ ≥ 0 else 1/η_b
 
+(the direction of power flow, τ_m q̇, is sampled once per control period: :meth:`DriveLayer.latch`)
+
 A controller emits the voltage (or the current) and the simulator applies the resulting torque
 at every integrator stage, so the back-EMF acts within a control period as it does on the real
 motor (``limbsim.simulate(..., drive=DriveLayer(robot, "voltage"))``). A current command is what a
@@ -15,8 +17,8 @@ and to what the supply voltage can drive against the back-EMF.
 The reverse direction, :func:`motor_demand`, turns a joint trajectory's torques and speeds into
 motor torque, current, voltage (with L di/dt) and electrical power: the figures sizing and the
 battery budget need. It resolves the gear's efficiency by the direction of power flow; at rest a
-gear holds with the least motor torque the static friction allows, η_b τ / N (zero for a
-self-locking gear, η_b ≤ 0).
+gear holds with any motor torque between η_b τ / N (the least its static friction allows, zero for
+a self-locking gear, η_b ≤ 0) and τ / (η_f N) (``at_rest``).
 
 Limits of the time-domain plant (said where they apply): the current is quasi-static (the
 electrical time constant L/R of a micro-motor is 10–100 µs, below a 1 ms control period), the
@@ -83,19 +85,37 @@ class DriveLayer:
     """
 
     def __init__(self, robot, command: str = "voltage"):
+        self._setup([robot.description.frame(name).drive for name in robot.joint_names], robot.joint_names,
+                    command, f"robot {robot.name!r}")
+
+    @classmethod
+    def of_drives(cls, drives, command: str = "voltage", names=None) -> "DriveLayer":
+        """A layer for a plant that is not a :class:`~limbsim.Robot` (a linkage), one drive per coordinate.
+
+        Examples
+        --------
+        >>> d = DriveTrain(torque_constant=0.01, resistance=2.0, ratio=10.0)
+        >>> DriveLayer.of_drives([d]).joint_torque(np.array([2.0]), np.array([0.0])).tolist()
+        [0.1]
+        """
+        layer = cls.__new__(cls)
+        names = [f"q{j}" for j in range(len(drives))] if names is None else list(names)
+        layer._setup(list(drives), names, command, "the plant")
+        return layer
+
+    def _setup(self, drives, names, command: str, what: str) -> None:
         if command not in COMMANDS:
             raise ValueError(f"command must be one of {COMMANDS}, got {command!r}")
         self.command = command
-        self.n = robot.n
-        drives = [robot.description.frame(name).drive for name in robot.joint_names]
+        self.n = len(drives)
+        self._direction = None
         if command != "torque":
-            missing = [name for name, d in zip(robot.joint_names, drives) if d is None]
+            missing = [name for name, d in zip(names, drives) if d is None]
             if missing:
-                raise ValueError(f"robot {robot.name!r}: joints without a 'drive' cannot take a {command} "
-                                 f"command: {missing}")
-            locking = [name for name, d in zip(robot.joint_names, drives) if d.self_locking]
+                raise ValueError(f"{what}: joints without a 'drive' cannot take a {command} command: {missing}")
+            locking = [name for name, d in zip(names, drives) if d.self_locking]
             if locking:
-                raise ValueError(f"robot {robot.name!r}: the drives of {locking} are self-locking "
+                raise ValueError(f"{what}: the drives of {locking} are self-locking "
                                  "(efficiency_backward <= 0); the time-domain plant does not model the lock "
                                  "(limbsim.dynamics.drive module docstring)")
             a = drive_arrays(drives)
@@ -113,12 +133,26 @@ class DriveLayer:
         i = np.clip(u, -self.i_max, self.i_max)
         return np.clip(i, (-self.v_max - emf) / self.R, (self.v_max - emf) / self.R)
 
+    def latch(self, qd: np.ndarray) -> None:
+        """Sample the direction of power flow at joint speed `qd` (the simulator does it once per period).
+
+        The gear's efficiency switches where τ_m q̇ changes sign; taken at every integrator stage, a
+        joint holding a load at rest chatters between η_f and 1/η_b (a real gear's static friction
+        holds it). Sampled with the command, at the control rate, the plant's efficiency is the one
+        the controller's inverse (:meth:`command_for`) assumed.
+        """
+        self._direction = np.array(qd, dtype=float)
+
     def joint_torque(self, u: np.ndarray, qd: np.ndarray) -> np.ndarray:
-        """Joint torque [N·m or N] the drives apply for command `u` at joint speed `qd`; (n,)."""
+        """Joint torque [N·m or N] the drives apply for command `u` at joint speed `qd`; (n,).
+
+        The back-EMF uses `qd`; the efficiency the direction last :meth:`latch`-ed (`qd` if never).
+        """
         if self.command == "torque":
             return u
         tau_m = self.kt * self.current(u, qd)
-        eta = np.where(tau_m * qd >= 0.0, self.eta_f, self.inv_eta_b)
+        direction = qd if self._direction is None else self._direction
+        eta = np.where(tau_m * direction >= 0.0, self.eta_f, self.inv_eta_b)
         return eta * self.N * tau_m
 
     def command_for(self, tau: np.ndarray, qd: np.ndarray) -> np.ndarray:
@@ -148,14 +182,33 @@ class DriveCommand(Controller):
 
     Examples
     --------
-    >>> import limbsim
+    A link (0.1 kg at 5 cm, turning in the horizontal plane) on a 0308 B motor through 256:1,
+    voltage-commanded to 0.3 rad (the first commands exceed the 3 V supply: the plant clips them):
+
+    >>> import dataclasses, limbsim
     >>> from limbsim.control import ComputedTorque, hold
-    >>> hand = limbsim.load("hand9")
-    >>> layer = DriveLayer(hand, "current")
-    >>> ctrl = DriveCommand(ComputedTorque(hand, 400.0, 40.0), layer)
-    >>> res = limbsim.simulate(hand, ctrl, hold(hand.q_zero + 0.2, 0.05), 0.05, drive=layer)
-    >>> bool(res.max_abs_error().max() < 1e-6)
-    True
+    >>> from limbsim.dynamics.motors import DRIVE_CATALOGUE, GEARS
+    >>> from limbsim.models.drive_train import with_drives
+    >>> from limbsim.sim import simulate
+    >>> from limbsim.models.description import parse_description
+    >>> desc = parse_description('''
+    ... [robot]
+    ... name = "pendulum"
+    ... angle_unit = "rad"
+    ... [[frame]]
+    ... name = "hinge"
+    ... antecedent = "base"
+    ... type = "revolute"
+    ... limits = [-2, 2]
+    ... mass = 0.1
+    ... com = [0.05, 0, 0]
+    ... ''')
+    >>> robot = limbsim.Robot(with_drives(desc, {"hinge": DRIVE_CATALOGUE[1].drive_train(GEARS[4])}))
+    >>> layer = DriveLayer(robot, "voltage")
+    >>> ctrl = DriveCommand(ComputedTorque(robot, 400.0, 40.0), layer)
+    >>> res = simulate(robot, ctrl, hold([0.3], 0.5), 0.5, q0=[0.0], drive=layer)
+    >>> bool(abs(res.q[-1, 0] - 0.3) < 1e-3), res.meta["drive"]
+    (True, 'voltage')
     """
 
     def __init__(self, inner: Controller, layer: DriveLayer):
@@ -193,7 +246,7 @@ class MotorDemand:
     power: np.ndarray
 
 
-def motor_demand(drives, tau, qd, t=None) -> MotorDemand:
+def motor_demand(drives, tau, qd, t=None, at_rest: str = "motoring") -> MotorDemand:
     """Motor torque, current, voltage and power that produce joint torques `tau` at speeds `qd`.
 
     Parameters
@@ -204,6 +257,11 @@ def motor_demand(drives, tau, qd, t=None) -> MotorDemand:
         Joint torques (inverse dynamics, reflected inertia included) [N·m or N] and speeds.
     t : (m,) array_like, optional
         Sample times [s], for L di/dt; without them the inductive voltage is left out.
+    at_rest : {"motoring", "least"}
+        The motor torque where q̇ = 0. A gear at rest holds anything between η_b τ / N and
+        τ / (η_f N) by its static friction: "least" takes the lower end (the best a holding
+        controller can do; zero for a self-locking gear), "motoring" the upper (what starts the
+        load moving, and what limbsim's plant, which has no gear stiction, needs): sizing's default.
 
     Returns
     -------
@@ -216,18 +274,19 @@ def motor_demand(drives, tau, qd, t=None) -> MotorDemand:
 
     >>> d = DriveTrain(torque_constant=0.01, resistance=2.0, ratio=100.0, efficiency=0.6, efficiency_backward=0.5)
     >>> lock = DriveTrain(torque_constant=0.01, resistance=2.0, ratio=100.0, efficiency=0.4, efficiency_backward=-0.2)
-    >>> [float(motor_demand([x], [[0.5]], [[0.0]]).power[0, 0]) for x in (d, lock)]
+    >>> [float(motor_demand([x], [[0.5]], [[0.0]], at_rest="least").power[0, 0]) for x in (d, lock)]
     [0.125, 0.0]
     """
+    if at_rest not in ("motoring", "least"):
+        raise ValueError(f"at_rest must be 'motoring' or 'least', got {at_rest!r}")
     a = drive_arrays(drives)
     tau, qd = np.atleast_2d(np.asarray(tau, float)), np.atleast_2d(np.asarray(qd, float))
     N, eta_f, eta_b = a["ratio"], a["efficiency"], a["efficiency_backward"]
     # Power to the joint (τ q̇ > 0): the motor supplies τ / (η_f N). The joint drives the motor (τ q̇ < 0):
     # η_b τ / N, which for η_b ≤ 0 is a push the motor must add (a self-locking gear is driven both
     # ways). At rest the gear's static friction holds anything between the two: the least is η_b τ / N.
-    tau_m = np.where(tau * qd > 0.0, tau / (eta_f * N), np.maximum(eta_b, 0.0) * tau / N)
-    moving_back = tau * qd < 0.0
-    tau_m = np.where(moving_back, eta_b * tau / N, tau_m)
+    rest = np.maximum(eta_b, 0.0) * tau / N if at_rest == "least" else tau / (eta_f * N)
+    tau_m = np.where(tau * qd > 0.0, tau / (eta_f * N), np.where(tau * qd < 0.0, eta_b * tau / N, rest))
     omega = N * qd
     current = tau_m / a["torque_constant"]
     voltage = a["resistance"] * current + a["back_emf_constant"] * omega

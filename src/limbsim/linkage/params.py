@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..models.drive_train import DriveTrain
+
 __all__ = ["FingerParameters", "load_parameters", "BODIES"]
 
 #: Moving bodies carrying an angle (Table 3.1): 3 proximal link, 4 proximal phalanx,
@@ -78,6 +80,26 @@ class FingerParameters:
     def total_mass(self) -> float:
         """Mass of the slider and the six bodies [kg]."""
         return float(sum(self.mass.values()))
+
+    def drive_train(self) -> DriveTrain:
+        """The DC motor and the rack and pinion as a general drive train (eq 3.5.8, Fig. 3.4).
+
+        The slider is a prismatic joint driven through a pinion of radius r_p: N = 1/r_p [rad/m],
+        lossless (η = 1), the supply limited to the nominal voltage. The dead zone is the driver's,
+        not the motor's, and stays in the simulation's voltage chain.
+
+        Examples
+        --------
+        >>> d = load_parameters().drive_train()
+        >>> round(d.ratio, 3), d.voltage_limit
+        (209.974, 5.0)
+        """
+        mo = self.motor
+        return DriveTrain(torque_constant=mo["torque_constant"], back_emf_constant=mo["back_emf_constant"],
+                          resistance=mo["resistance"], rotor_inertia=mo["rotor_inertia"],
+                          voltage_limit=mo["nominal_voltage"], ratio=1.0 / self.pinion_radius,
+                          motor="CDMIT I DC motor (seed 001 Table 5.5)", gear="rack and pinion (Fig. 3.4)",
+                          source=self.source)
 
     def viscous_coefficient(self) -> float:
         """Viscous friction at the slider [N·s/m]: coefficient × viscous_per_coefficient."""

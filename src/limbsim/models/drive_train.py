@@ -25,10 +25,11 @@ This module holds the data and its validation; :mod:`limbsim.dynamics.drive` map
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
-__all__ = ["DriveTrain", "DRIVE_LIMITS", "parse_drive", "drive_to_toml", "DRIVE_KEYS"]
+__all__ = ["DriveTrain", "DRIVE_LIMITS", "parse_drive", "drive_to_toml", "DRIVE_KEYS", "with_drives"]
 
 #: Largest magnitude of each drive field a description may give (docs/model-format.md, Limits):
 #: far beyond any prosthesis motor, they keep a broken file from overflowing to inf/NaN.
@@ -238,3 +239,39 @@ def drive_to_toml(drive: DriveTrain, number, text) -> str:
             parts.append(f"{key} = {number(v)}")
     parts += [f"{key} = {text(getattr(drive, key))}" for key in _TEXT_KEYS if getattr(drive, key)]
     return "drive = { " + ", ".join(parts) + " }"
+
+
+def with_drives(description, drives: dict):
+    """A copy of a robot description with the drives of some joints replaced.
+
+    Parameters
+    ----------
+    description : RobotDescription
+    drives : dict of joint name -> DriveTrain
+        Each joint's ``rotor_inertia`` becomes the drive's N² J.
+
+    Returns
+    -------
+    RobotDescription
+
+    Raises
+    ------
+    ValueError
+        Naming a key that is not an actuated joint of the description.
+
+    Examples
+    --------
+    >>> import limbsim
+    >>> hand = limbsim.load("hand9")
+    >>> d = DriveTrain(torque_constant=1e-3, resistance=10.0, rotor_inertia=1e-11, ratio=100.0)
+    >>> with_drives(hand.description, {"middle_mcp": d}).frame("middle_mcp").rotor_inertia
+    1e-07
+    """
+    actuated = {f.name for f in description.joints if f.coupling is None}
+    unknown = sorted(set(drives) - actuated)
+    if unknown:
+        raise ValueError(f"drives: {unknown} are not actuated joints of {description.name!r} "
+                         f"(joints: {sorted(actuated)})")
+    frames = tuple(dataclasses.replace(f, drive=drives[f.name], rotor_inertia=drives[f.name].reflected_inertia)
+                   if f.name in drives else f for f in description.frames)
+    return dataclasses.replace(description, frames=frames)

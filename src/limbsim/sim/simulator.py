@@ -290,6 +290,8 @@ def simulate(
         log_q[k], log_qd[k], log_tau[k] = q, qd, tau
         if k == ticks:
             break
+        if drive is not None:
+            drive.latch(qd)
         try:
             if integrator == "rk4":
                 q_start, qd_start = q, qd
