@@ -130,10 +130,15 @@ def size(
     move_time: float = typer.Option(MOVE_TIME, "--move-time", help="Time of the quintic motion to the set-points [s]."),
     catalogue: Path = typer.Option(None, "--catalogue", help="Motor catalogue CSV (default: seed 002 Table 2.16)."),
     out: Path = typer.Option(None, "--out", "-o", help="Also write the table as CSV here."),
+    back_drivable: bool = typer.Option(False, "--back-drivable",
+                                       help="Pick only back-drivable gears (the simulator refuses self-locking ones)."),
 ) -> None:
-    """Size the actuators along the set-point motion: peak/RMS torque, speed, power, motor."""
-    from ..dynamics.motors import THESIS_CATALOGUE, read_catalogue
+    """Size the actuators along the set-point motion: torque, speed, power, motor; per joint the drive
+    train's current, voltage, electrical power and heat, and a motor + gear meeting every limit."""
+    from ..dynamics.drive_sizing import size_drives
+    from ..dynamics.motors import DRIVE_CATALOGUE, GEARS, THESIS_CATALOGUE, read_catalogue
     from ..dynamics.sizing import size_actuators
+    from .drive_table import DRIVE_CSV_COLUMNS, drive_csv_fields, drive_tables
     from ..reproduce.thesis_tables import thesis_sizing
     from ..io import atomic_write_text
 
@@ -149,6 +154,10 @@ def size(
     setup = position_setup(r)
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     rows = size_actuators(r, setup.trajectory(start, move_time, 0.0), move_time, catalogue=motors)
+    electric = [m for m in motors if m.electrical] or list(DRIVE_CATALOGUE)
+    gears = [g for g in GEARS if g.efficiency_backward > 0] if back_drivable else GEARS
+    drive_rows = size_drives(r, setup.trajectory(start, move_time, 0.0), move_time, motors=electric, gears=gears)
+    assumed = {m.name: m.assumed for m in electric}.get
     published = thesis_sizing(r)  # the thesis's I·α column, for the shipped robot it comes from
     table = Table(title=f"{r.name}: actuator sizing along the set-point motion ({move_time:g} s)")
     columns = ("joint", "peak|τ| N·m", "RMS τ N·m", "peak|q̇| rad/s", "peak|P| W", "Ia kg·m²",
@@ -156,8 +165,8 @@ def size(
     for col in columns:
         table.add_column(col, justify="right")
     lines = [",".join(["joint", "peak_torque", "rms_torque", "peak_speed", "peak_power", "rotor_inertia",
-                       "carried_inertia", "i_alpha", "thesis_i_alpha", "motor"])]
-    for s in rows:
+                       "carried_inertia", "i_alpha", "thesis_i_alpha", "motor", *DRIVE_CSV_COLUMNS])]
+    for s, drive_row in zip(rows, drive_rows):
         thesis = published.get(s.joint)
         motor = s.motor.name.split(" (")[0] if s.motor else "none covers it"
         table.add_row(s.joint, f"{s.peak_torque:.3e}", f"{s.rms_torque:.3e}", f"{s.peak_speed:.3g}",
@@ -166,10 +175,20 @@ def size(
         lines.append(",".join([s.joint, *(f"{v:.6e}" for v in (s.peak_torque, s.rms_torque, s.peak_speed,
                                                                 s.peak_power, s.rotor_inertia, s.carried_inertia,
                                                                 s.i_alpha)),
-                               f"{thesis[2]:.6e}" if thesis else "", f'"{motor}"']))
+                               f"{thesis[2]:.6e}" if thesis else "", f'"{motor}"',
+                               *drive_csv_fields(drive_row, assumed)]))
     console.print(table)
     console.print("I·α: carried inertia max A_jj − Ia times the peak acceleration (seed 002 §2.7); peak |τ| "
                   "includes gravity and coupling, which the thesis's estimate leaves out.")
+    given, chosen, flags = drive_tables(drive_rows, r.name)
+    for t in (given, chosen):
+        if t is not None:
+            console.print(t)
+    for flag in flags:
+        console.print(flag)
+    if any(assumed(d.chosen.drive.motor) for d in drive_rows if d.chosen):
+        console.print("Some picked motors have ASSUMED electrical data (limbsim.dynamics.motors: the thesis prints "
+                      "none); the 0308 B and 3564 B are datasheet values.")
     if out is not None:
         with output_errors("--out", out):
             atomic_write_text(out, "\n".join(lines) + "\n")
