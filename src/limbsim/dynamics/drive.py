@@ -37,7 +37,7 @@ from ..control.base import Controller
 from ..control.trajectory import Reference
 from ..models.drive_train import DriveTrain
 
-__all__ = ["DriveLayer", "DriveCommand", "MotorDemand", "motor_demand", "COMMANDS", "drive_arrays"]
+__all__ = ["DriveLayer", "DriveCommand", "MotorDemand", "motor_demand", "COMMANDS", "drive_arrays", "time_integral"]
 
 #: What a controller behind a :class:`DriveLayer` emits, per joint.
 COMMANDS = ("voltage", "current", "torque")
@@ -257,11 +257,12 @@ def motor_demand(drives, tau, qd, t=None, at_rest: str = "motoring") -> MotorDem
         Joint torques (inverse dynamics, reflected inertia included) [N·m or N] and speeds.
     t : (m,) array_like, optional
         Sample times [s], for L di/dt; without them the inductive voltage is left out.
-    at_rest : {"motoring", "least"}
+    at_rest : {"motoring", "least"} or (m,) bool array_like
         The motor torque where q̇ = 0. A gear at rest holds anything between η_b τ / N and
         τ / (η_f N) by its static friction: "least" takes the lower end (the best a holding
         controller can do; zero for a self-locking gear), "motoring" the upper (what starts the
         load moving, and what limbsim's plant, which has no gear stiction, needs): sizing's default.
+        A boolean array takes "least" on the samples it marks (a hold) and "motoring" elsewhere.
 
     Returns
     -------
@@ -277,15 +278,19 @@ def motor_demand(drives, tau, qd, t=None, at_rest: str = "motoring") -> MotorDem
     >>> [float(motor_demand([x], [[0.5]], [[0.0]], at_rest="least").power[0, 0]) for x in (d, lock)]
     [0.125, 0.0]
     """
-    if at_rest not in ("motoring", "least"):
-        raise ValueError(f"at_rest must be 'motoring' or 'least', got {at_rest!r}")
     a = drive_arrays(drives)
     tau, qd = np.atleast_2d(np.asarray(tau, float)), np.atleast_2d(np.asarray(qd, float))
+    if isinstance(at_rest, str):
+        if at_rest not in ("motoring", "least"):
+            raise ValueError(f"at_rest must be 'motoring', 'least' or a boolean mask, got {at_rest!r}")
+        least = np.full((tau.shape[0], 1), at_rest == "least")
+    else:
+        least = np.asarray(at_rest, bool).reshape(-1, 1)
     N, eta_f, eta_b = a["ratio"], a["efficiency"], a["efficiency_backward"]
     # Power to the joint (τ q̇ > 0): the motor supplies τ / (η_f N). The joint drives the motor (τ q̇ < 0):
     # η_b τ / N, which for η_b ≤ 0 is a push the motor must add (a self-locking gear is driven both
     # ways). At rest the gear's static friction holds anything between the two: the least is η_b τ / N.
-    rest = np.maximum(eta_b, 0.0) * tau / N if at_rest == "least" else tau / (eta_f * N)
+    rest = np.where(least, np.maximum(eta_b, 0.0) * tau / N, tau / (eta_f * N))
     tau_m = np.where(tau * qd > 0.0, tau / (eta_f * N), np.where(tau * qd < 0.0, eta_b * tau / N, rest))
     omega = N * qd
     current = tau_m / a["torque_constant"]
@@ -293,3 +298,15 @@ def motor_demand(drives, tau, qd, t=None, at_rest: str = "motoring") -> MotorDem
     if t is not None and len(np.atleast_1d(t)) > 1:
         voltage = voltage + a["inductance"] * np.gradient(current, np.asarray(t, float), axis=0)
     return MotorDemand(tau_m, omega, current, voltage, voltage * current)
+
+
+def time_integral(x, t) -> float:
+    """Trapezoidal ∫ x dt over samples at (non-uniform) times `t` (numpy ≥ 1.26 has no np.trapezoid).
+
+    Examples
+    --------
+    >>> time_integral([0.0, 2.0, 2.0], [0.0, 1.0, 3.0])
+    5.0
+    """
+    x, t = np.asarray(x, float), np.asarray(t, float)
+    return float(np.sum(0.5 * (x[1:] + x[:-1]) * np.diff(t)))

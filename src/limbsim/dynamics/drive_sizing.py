@@ -22,7 +22,7 @@ import numpy as np
 
 from ..control.trajectory import Trajectory
 from ..models.drive_train import DriveTrain
-from .drive import motor_demand
+from .drive import motor_demand, time_integral
 from .motors import DRIVE_CATALOGUE, GEARS
 from .sizing import _seconds
 
@@ -82,7 +82,7 @@ class DriveSizing:
     chosen: DriveCheck | None
 
 
-def check_drive(drive: DriveTrain, tau, qd, t) -> DriveCheck:
+def check_drive(drive: DriveTrain, tau, qd, t, holding=None) -> DriveCheck:
     """Check one drive against its limits for joint torques `tau` and speeds `qd` at times `t`.
 
     Parameters
@@ -90,6 +90,9 @@ def check_drive(drive: DriveTrain, tau, qd, t) -> DriveCheck:
     drive : DriveTrain
     tau, qd, t : (m,) array_like
         Joint torque [N·m or N] (the drive's reflected inertia included), speed and time [s].
+    holding : (m,) bool array_like, optional
+        Samples of a hold, where the gear's static friction helps (``motor_demand``'s ``at_rest="least"``);
+        elsewhere a joint at rest needs the motoring current.
 
     Returns
     -------
@@ -107,10 +110,16 @@ def check_drive(drive: DriveTrain, tau, qd, t) -> DriveCheck:
     (0.5, 2.5, ['thermal'])
     """
     tau, qd, t = (np.asarray(x, float).reshape(-1, 1) for x in (tau, qd, t))
-    demand = motor_demand([drive], tau, qd, t[:, 0])
-    i, v, p = demand.current[:, 0], demand.voltage[:, 0], demand.power[:, 0]
-    peak_i, rms_i = float(np.abs(i).max()), float(np.sqrt(np.mean(i**2)))
-    peak_v, speed = float(np.abs(v).max()), float(np.abs(demand.motor_speed).max())
+    hold = np.zeros(len(t), bool) if holding is None else np.asarray(holding, bool)
+    i, v, p, speed_m = (np.empty(len(t)) for _ in range(4))
+    # The motion with L di/dt; the hold (constant current) apart, so the step between them is no spike.
+    for mask, times, rest in ((~hold, t[~hold, 0], "motoring"), (hold, None, "least")):
+        if mask.any():
+            d = motor_demand([drive], tau[mask], qd[mask], times, at_rest=rest)
+            i[mask], v[mask], p[mask], speed_m[mask] = d.current[:, 0], d.voltage[:, 0], d.power[:, 0], d.motor_speed[:, 0]
+    span = float(t[-1, 0] - t[0, 0])
+    peak_i, rms_i = float(np.abs(i).max()), math.sqrt(_time_mean(i**2, t[:, 0]) if span > 0 else float(np.mean(i**2)))
+    peak_v, speed = float(np.abs(v).max()), float(np.abs(speed_m).max())
     thermal = rms_i / drive.continuous_current if math.isfinite(drive.continuous_current) else 0.0
     violations = []
     if peak_v > drive.voltage_limit:
@@ -121,12 +130,17 @@ def check_drive(drive: DriveTrain, tau, qd, t) -> DriveCheck:
         violations.append(f"thermal: RMS {rms_i:.3g} A > {drive.continuous_current:.3g} A continuous")
     if speed > drive.speed_limit:
         violations.append(f"speed: motor {speed:.3g} rad/s > {drive.speed_limit:.3g} rad/s")
-    return DriveCheck(drive, peak_i, rms_i, peak_v, float(p.max()), float(np.mean(np.maximum(p, 0.0))), speed,
-                      thermal, tuple(violations))
+    mean_p = _time_mean(np.maximum(p, 0.0), t[:, 0]) if span > 0 else float(np.maximum(p, 0.0).mean())
+    return DriveCheck(drive, peak_i, rms_i, peak_v, float(p.max()), mean_p, speed, thermal, tuple(violations))
+
+
+def _time_mean(x: np.ndarray, t: np.ndarray) -> float:
+    """Time average of samples `x` at (non-uniform) times `t`."""
+    return time_integral(x, t) / float(t[-1] - t[0])
 
 
 def size_drives(robot, trajectory: Trajectory, duration: float, samples: int = 1001,
-                motors=DRIVE_CATALOGUE, gears=GEARS) -> list[DriveSizing]:
+                motors=DRIVE_CATALOGUE, gears=GEARS, hold_torque=None, hold_time: float = 0.0) -> list[DriveSizing]:
     """Per joint: the description's drive checked, and the smallest catalogue motor + gear meeting all limits.
 
     Parameters
@@ -141,6 +155,11 @@ def size_drives(robot, trajectory: Trajectory, duration: float, samples: int = 1
     motors : sequence of Motor
         Those without electrical data (``Motor.electrical`` False) are skipped.
     gears : sequence of Gear
+    hold_torque : (n,) array_like, optional
+        After the motion, a hold of `hold_time` seconds at its end posture against gravity plus this
+        torque (a grip) [N·m or N], where the gear's static friction helps; counted in the RMS current.
+    hold_time : float
+        [s] ≥ 0.
 
     Returns
     -------
@@ -170,6 +189,15 @@ def size_drives(robot, trajectory: Trajectory, duration: float, samples: int = 1
     t = np.linspace(0.0, duration, int(samples))
     ref = trajectory.evaluate(t)
     tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    holding = np.zeros(len(t), bool)
+    if hold_torque is not None and hold_time > 0:
+        # Two samples carry the hold's constant current over its whole time in the RMS (a step in t).
+        hold_tau = robot.gravity(ref.q[-1]) + np.asarray(hold_torque, float)
+        t = np.concatenate([t, t[-1] + np.array([1e-12, hold_time])])
+        tau = np.vstack([tau, hold_tau, hold_tau])
+        ref = type(ref)(np.vstack([ref.q, ref.q[-1:], ref.q[-1:]]), np.vstack([ref.qd, np.zeros((2, robot.n))]),
+                        np.vstack([ref.qdd, np.zeros((2, robot.n))]))
+        holding = np.concatenate([holding, [True, True]])
     usable = sorted((m for m in motors if m.electrical), key=lambda m: m.volume)
     by_ratio = sorted(gears, key=lambda g: g.ratio)
     rows = []
@@ -179,12 +207,13 @@ def size_drives(robot, trajectory: Trajectory, duration: float, samples: int = 1
         bare = tau[:, j] - robot.rotor_inertia[j] * ref.qdd[:, j]
         given = None
         if frame.drive is not None:
-            given = check_drive(frame.drive, bare + frame.drive.reflected_inertia * ref.qdd[:, j], ref.qd[:, j], t)
+            given = check_drive(frame.drive, bare + frame.drive.reflected_inertia * ref.qdd[:, j], ref.qd[:, j], t,
+                                holding)
         chosen = None
         for motor in usable:
             for gear in by_ratio:
                 d = motor.drive_train(gear)
-                c = check_drive(d, bare + d.reflected_inertia * ref.qdd[:, j], ref.qd[:, j], t)
+                c = check_drive(d, bare + d.reflected_inertia * ref.qdd[:, j], ref.qd[:, j], t, holding)
                 if c.ok:
                     chosen = c
                     break

@@ -25,6 +25,7 @@ from ..control.internal_model import perturbed_model
 from ..control.presets import position_setup
 from ..control.trajectory import hold
 from ..dynamics.sizing import size_actuators
+from .drive_trains import drive_rows
 from .thesis_tables import THESIS_TABLE_2_16
 from ..sim import SimulationDiverged, simulate
 from ..viz.tracking import plot_error_comparison, plot_errors, plot_references
@@ -142,6 +143,9 @@ def run(ctx: ReportContext) -> Section:
         figures += f
         notes += n
     comparisons += _sizing_rows(ctx)
+    drive_comparisons, drive_figures = drive_rows(ctx)
+    comparisons += drive_comparisons
+    figures += drive_figures
     text = (
         "Closed-loop simulation of the plant's forward dynamics (Pinocchio ABA, rotor inertias included) "
         "driven by computed torque with the theses' gains (seed 000 Table 2.2; seed 002 Tables 3.2–3.3) "
@@ -159,7 +163,16 @@ def run(ctx: ReportContext) -> Section:
         "Actuator sizing (seed 002 §2.7, Tables 2.15–2.16; `limbsim size arm15`): the carried inertia of each "
         "joint is the diagonal of the mass matrix less the rotor, next to the CAD composites of Table 2.15; the "
         "torques are the inverse dynamics along the set-point motion, next to the thesis's I·α, with the "
-        "smallest Table 2.16 motor that covers peak and RMS torque." + ("\n\n" + " ".join(notes) if notes else "")
+        "smallest Table 2.16 motor that covers peak and RMS torque.\n\n"
+        "Drive trains (issue 19; limbsim.dynamics.drive, reproduce/drive_trains.py): the Table 2.16 motors are "
+        "the shipped descriptions' drives, direct (the thesis prints no gear); along the same motion their "
+        "currents and voltages are checked against the motors' limits (electrical data of the 0308 B from its "
+        "datasheet, of the other sizes assumed by a stated rule). With the motor + gear `limbsim size "
+        "--back-drivable` picks, the computed-torque controller commands motor voltages and the plant applies "
+        "the motor's torque with its back-EMF, the gear's efficiency and the reflected inertia N²J. A hand9 power "
+        "grasp is costed in battery energy with back-drivable and with self-locking gears: a self-locking gear "
+        "holds with no current, so its cycle costs the same whatever the hold time."
+        + ("\n\n" + " ".join(notes) if notes else "")
     )
     return Section(title="Position control: computed torque (seed 000 §3.1, seed 002 §3.2)", text=text,
                    comparisons=comparisons, figures=figures)
