@@ -24,13 +24,9 @@ from ..control.trajectory import Trajectory
 from ..models.drive_train import DriveTrain
 from .drive import motor_demand, time_integral
 from .motors import DRIVE_CATALOGUE, GEARS
-from .sizing import _seconds
+from .sizing import sampled_torques
 
-__all__ = ["DriveCheck", "DriveSizing", "check_drive", "size_drives", "LIMIT_NAMES"]
-
-#: The limits a drive is checked against, in report order.
-LIMIT_NAMES = ("voltage", "current", "thermal", "speed")
-
+__all__ = ["DriveCheck", "DriveSizing", "check_drive", "size_drives"]
 
 @dataclass(frozen=True)
 class DriveCheck:
@@ -50,7 +46,7 @@ class DriveCheck:
     thermal : float
         rms_current / continuous_current (≤ 1 meets the rating).
     violations : tuple of str
-        The limits of :data:`LIMIT_NAMES` not met, each with the numbers.
+        The limits not met ("voltage", "current", "thermal", "speed"), each with the numbers.
     """
 
     drive: DriveTrain
@@ -181,14 +177,7 @@ def size_drives(robot, trajectory: Trajectory, duration: float, samples: int = 1
     >>> rows[0].given.ok, rows[0].chosen.ok
     (False, True)
     """
-    if trajectory.n != robot.n:
-        raise ValueError(f"trajectory has {trajectory.n} joints, robot {robot.name!r} has {robot.n}")
-    duration = _seconds(duration, "duration")
-    if int(samples) < 2:
-        raise ValueError(f"samples must be >= 2, got {samples}")
-    t = np.linspace(0.0, duration, int(samples))
-    ref = trajectory.evaluate(t)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    t, ref, tau = sampled_torques(robot, trajectory, duration, samples)
     holding = np.zeros(len(t), bool)
     if hold_torque is not None and hold_time > 0:
         # Two samples carry the hold's constant current over its whole time in the RMS (a step in t).

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..control.trajectory import rest_to_rest
 from .drive import motor_demand, time_integral
-from .sizing import _seconds
+from .sizing import _seconds, sampled_torques
 
 __all__ = ["GraspEnergy", "grasp_cycle_energy"]
 
@@ -62,9 +62,7 @@ class GraspEnergy:
 
 
 def _phase(robot, drives, q_from, q_to, move_time, samples):
-    t = np.linspace(0.0, move_time, samples)
-    ref = rest_to_rest(q_from, q_to, move_time).evaluate(t)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    t, ref, tau = sampled_torques(robot, rest_to_rest(q_from, q_to, move_time), move_time, samples)
     p = np.maximum(motor_demand(drives, tau, ref.qd, t).power, 0.0).sum(axis=1)
     return t, p
 

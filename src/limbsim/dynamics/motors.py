@@ -225,7 +225,8 @@ GEARS: tuple[Gear, ...] = (
 
 
 def read_catalogue(path: str | Path) -> tuple[Motor, ...]:
-    """Read a catalogue CSV with a header row naming :data:`CSV_COLUMNS`.
+    """Read a catalogue CSV with a header row naming :data:`CSV_COLUMNS` (and, optionally, the
+    :data:`ELECTRICAL_COLUMNS` drive-train sizing needs, and a ``source`` column).
 
     Raises
     ------
@@ -239,19 +240,21 @@ def read_catalogue(path: str | Path) -> tuple[Motor, ...]:
         missing = [c for c in CSV_COLUMNS if c not in (reader.fieldnames or [])]
         if missing:
             raise ValueError(f"{path}: catalogue columns missing: {missing} (need {list(CSV_COLUMNS)})")
+        optional = [c for c in ELECTRICAL_COLUMNS if c in (reader.fieldnames or [])]
         for row_number, row in enumerate(reader, start=2):
             values = {}
-            for column in CSV_COLUMNS[1:]:
+            for column in (*CSV_COLUMNS[1:], *optional):
                 try:
                     values[column] = float(row[column])
                 except (TypeError, ValueError):
                     raise ValueError(f"{path}: row {row_number}, column {column!r}: not a number: "
                                      f"{row[column]!r}") from None
-                too_small = values[column] < 0 if column == "rotor_inertia" else values[column] <= 0
-                if too_small or values[column] != values[column]:
-                    raise ValueError(f"{path}: row {row_number}, column {column!r} must be "
-                                     f"{'>= 0' if column == 'rotor_inertia' else '> 0'}, got {values[column]}")
-            motors.append(Motor(row["name"], **values))
+                zero_ok = column in ("rotor_inertia", "inductance")
+                too_small = values[column] < 0 if zero_ok else values[column] <= 0
+                if too_small or not math.isfinite(values[column]):
+                    raise ValueError(f"{path}: row {row_number}, column {column!r} must be finite and "
+                                     f"{'>= 0' if zero_ok else '> 0'}, got {values[column]}")
+            motors.append(Motor(row["name"], **values, source=row.get("source") or f"{path.name}, row {row_number}"))
     if not motors:
         raise ValueError(f"{path}: the catalogue has no motors")
     return tuple(motors)

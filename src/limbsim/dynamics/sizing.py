@@ -74,6 +74,19 @@ def _seconds(value, name: str) -> float:
     return seconds
 
 
+def sampled_torques(robot: Robot, trajectory: Trajectory, duration: float, samples: int):
+    """(t, reference, τ): `samples` uniform times over [0, duration], the trajectory there and its inverse
+    dynamics (m, n); ValueError naming a wrong joint count, `duration` or `samples`."""
+    if trajectory.n != robot.n:
+        raise ValueError(f"trajectory has {trajectory.n} joints, robot {robot.name!r} has {robot.n}")
+    duration = _seconds(duration, "duration")
+    if int(samples) < 2:
+        raise ValueError(f"samples must be >= 2, got {samples}")
+    t = np.linspace(0.0, duration, int(samples))
+    ref = trajectory.evaluate(t)
+    return t, ref, np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+
+
 def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, samples: int = 1001,
                    catalogue=THESIS_CATALOGUE) -> list[JointSizing]:
     """Torque, speed and power per joint along `trajectory`, and a motor for each.
@@ -110,14 +123,7 @@ def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, sample
     >>> rows[0].joint, rows[0].peak_torque > rows[0].i_alpha > 0
     ('middle_mcp', True)
     """
-    if trajectory.n != robot.n:
-        raise ValueError(f"trajectory has {trajectory.n} joints, robot {robot.name!r} has {robot.n}")
-    duration = _seconds(duration, "duration")
-    if int(samples) < 2:
-        raise ValueError(f"samples must be >= 2, got {samples}")
-    t = np.linspace(0.0, duration, int(samples))
-    ref = trajectory.evaluate(t)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    t, ref, tau = sampled_torques(robot, trajectory, duration, samples)
     diag = np.array([np.diag(robot.mass_matrix(q)) for q in ref.q])
     carried = diag.max(axis=0) - robot.rotor_inertia
     peak_acc = np.abs(ref.qdd).max(axis=0)
