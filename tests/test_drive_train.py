@@ -32,7 +32,7 @@ from limbsim.models.drive_train import DriveTrain, with_drives
 from limbsim.models.toml_writer import description_to_toml
 from limbsim.sim import simulate
 
-BACK_DRIVABLE = [g for g in GEARS if g.efficiency_backward > 0]
+BACK_DRIVABLE = [g for g in GEARS if g.back_drivable]
 
 LINK = """
 [robot]
@@ -269,7 +269,7 @@ def test_hold_energy_is_r_i_squared_t_and_zero_when_self_locking():
     q_open, q_grip = hand.q_zero, hand.q_zero + 0.4
     grip = np.full(hand.n, 0.01)
     motor = DRIVE_CATALOGUE[1]
-    planetary, worm = GEARS[4], [g for g in GEARS if g.efficiency_backward <= 0][0]
+    planetary, worm = GEARS[4], [g for g in GEARS if not g.back_drivable][0]
     energies = {}
     for gear in (planetary, worm):
         d = motor.drive_train(gear)

@@ -155,7 +155,7 @@ def size(
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     rows = size_actuators(r, setup.trajectory(start, move_time, 0.0), move_time, catalogue=motors)
     electric = [m for m in motors if m.electrical] or list(DRIVE_CATALOGUE)
-    gears = [g for g in GEARS if g.efficiency_backward > 0] if back_drivable else GEARS
+    gears = [g for g in GEARS if g.back_drivable] if back_drivable else GEARS
     drive_rows = size_drives(r, setup.trajectory(start, move_time, 0.0), move_time, motors=electric, gears=gears)
     assumed = {m.name: m.assumed for m in electric}.get
     published = thesis_sizing(r)  # the thesis's I·α column, for the shipped robot it comes from

@@ -182,6 +182,11 @@ class Gear:
     efficiency_backward: float
     source: str
 
+    @property
+    def back_drivable(self) -> bool:
+        """True when the load can turn the motor (η_b > 0)."""
+        return self.efficiency_backward > 0
+
 
 def worm_gear(ratio: float, lead_angle_deg: float, friction: float) -> Gear:
     """A worm (or lead-screw) stage from its lead angle λ and friction coefficient μ.

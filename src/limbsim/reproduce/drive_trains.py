@@ -34,8 +34,8 @@ from .report import Comparison, ReportContext, fmt
 
 __all__ = ["drive_rows", "sized_robot", "grip_torque", "HOLD_TIMES", "GRIP_FORCE"]
 
-BACK_DRIVABLE = tuple(g for g in GEARS if g.efficiency_backward > 0)
-SELF_LOCKING = tuple(g for g in GEARS if g.efficiency_backward <= 0)
+BACK_DRIVABLE = tuple(g for g in GEARS if g.back_drivable)
+SELF_LOCKING = tuple(g for g in GEARS if not g.back_drivable)
 #: Hold times of the energy figure [s].
 HOLD_TIMES = (0.0, 5.0, 10.0, 20.0, 30.0, 60.0)
 #: Force each gripping fingertip presses while holding [N] (hand9's "medium" preset, Smaby 2004).
