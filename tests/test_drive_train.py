@@ -317,3 +317,17 @@ def test_a_user_catalogue_with_electrical_columns_is_used_for_drive_sizing(tmp_p
     path.write_text(path.read_text().replace(",34,", ",-34,"))
     with pytest.raises(ValueError, match="column 'resistance' must be finite and > 0"):
         read_catalogue(path)
+
+
+def test_track_commands_motor_voltages_and_says_when_the_motors_saturate(tmp_path):
+    """The thesis's direct drives cannot follow hand9's set-points: the command exceeds the 3 V supplies."""
+    runner = CliRunner()
+    result = runner.invoke(app, ["track", "hand9", "--drive", "voltage", "--duration", "0.02", "--move-time", "0.02",
+                                 "-o", str(tmp_path)], env={"COLUMNS": "300"})
+    assert result.exit_code == 0, result.output
+    assert "peak |V| [V]" in result.output and "the motors saturate" in result.output
+    bad = runner.invoke(app, ["track", "hand9", "--drive", "volts", "-o", str(tmp_path)])
+    assert bad.exit_code == 2 and "--drive" in bad.output
+    panda = str(__import__("conftest").PANDA_TOML)
+    none = runner.invoke(app, ["track", panda, "--drive", "current", "--duration", "0.01", "-o", str(tmp_path)])
+    assert none.exit_code == 2 and "joints without a 'drive'" in none.output

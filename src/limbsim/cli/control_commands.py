@@ -34,10 +34,16 @@ def track(
     out: Path = typer.Option(Path("track"), "--out", "-o", help="Directory for figures, CSV and NPZ."),
     tolerance: float = typer.Option(REACH_TOLERANCE, "--tolerance",
                                     help="Final |q − q^d| [rad or m] under which a joint counts as on its set-point."),
+    drive: str = typer.Option("torque", "--drive",
+                              help="What the controller commands: torque, or the motor voltage or current of "
+                                   "each joint's drive (the plant applies the motor's torque, back-EMF included)."),
 ) -> None:
     """Track the thesis's set-points (Tables 2.1–2.2 / 3.2–3.3) and report the errors."""
+    from ..dynamics.drive import COMMANDS, DriveCommand, DriveLayer
+
     r = load_robot(robot)
     require_choice("--controller", controller, CONTROLLERS)
+    require_choice("--drive", drive, COMMANDS)
     require_choice("--law", law, LAWS)
     require_choice("--integrator", integrator, INTEGRATORS)
     if not (np.isfinite(duration) and duration > 0):
@@ -59,6 +65,13 @@ def track(
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     trajectory = setup.trajectory(start, move_time, duration - move_time)
     ctrl = setup.controller(controller, r, law=law)
+    layer = None
+    if drive != "torque":
+        try:
+            layer = DriveLayer(r, drive)
+        except ValueError as exc:
+            fail(f"--drive: {exc}")
+        ctrl = DriveCommand(ctrl, layer)
     with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
         out.mkdir(parents=True, exist_ok=True)
     if rate > 0 and controller == "ctc":
@@ -69,7 +82,7 @@ def track(
         task = bar.add_task("simulating", total=1.0)
         try:
             result = simulate(r, ctrl, trajectory, duration, control_rate=rate or None, integrator=integrator,
-                              progress=lambda f: bar.update(task, completed=f))
+                              progress=lambda f: bar.update(task, completed=f), drive=layer)
             diverged = None
         except SimulationDiverged as exc:
             result, diverged = exc.result, exc
@@ -84,13 +97,21 @@ def track(
     if diverged is not None:
         fail(f"{diverged} — partial log written to {out}", code=1)
     table = Table(title=f"{r.name}: tracking with {controller}")
-    for col in ("joint", "set-point [°]", "max |e| [rad]", "RMS e [rad]", "peak |τ| [N·m]"):
+    command = {"torque": "peak |τ| [N·m]", "voltage": "peak |V| [V]", "current": "peak |i| [A]"}[drive]
+    for col in ("joint", "set-point [°]", "max |e| [rad]", "RMS e [rad]", command):
         table.add_column(col, justify="right")
     for j, name in enumerate(r.joint_names):
         table.add_row(name, f"{np.degrees(result.q_ref[-1, j]):.2f}", f"{result.max_abs_error()[j]:.3e}",
                       f"{result.rms_error()[j]:.3e}", f"{result.peak_torque()[j]:.3e}")
     console.print(table)
     console.print(_reach_status(r.joint_names, result.error[-1], tolerance))
+    if layer is not None:
+        limit = layer.v_max if drive == "voltage" else layer.i_max
+        over = [name for j, name in enumerate(r.joint_names) if result.peak_torque()[j] > limit[j]]
+        if over:
+            console.print(Text.assemble(("the motors saturate", "bold red"), f": the controller asked for more than "
+                                        f"the drive's {drive} limit at {plain(', '.join(over))} (`limbsim size` "
+                                        "checks the drives and picks motors and gears that meet their limits)"))
     if result.meta["limited_joints"]:
         console.print(f"set-points limited to the joint range: {', '.join(result.meta['limited_joints'])}")
     console.print("wrote " + ", ".join(str(f) for f in files))
