@@ -34,10 +34,16 @@ def track(
     out: Path = typer.Option(Path("track"), "--out", "-o", help="Directory for figures, CSV and NPZ."),
     tolerance: float = typer.Option(REACH_TOLERANCE, "--tolerance",
                                     help="Final |q − q^d| [rad or m] under which a joint counts as on its set-point."),
+    drive: str = typer.Option("torque", "--drive",
+                              help="What the controller commands: torque, or the motor voltage or current of "
+                                   "each joint's drive (the plant applies the motor's torque, back-EMF included)."),
 ) -> None:
     """Track the thesis's set-points (Tables 2.1–2.2 / 3.2–3.3) and report the errors."""
+    from ..dynamics.drive import COMMANDS, DriveCommand, DriveLayer
+
     r = load_robot(robot)
     require_choice("--controller", controller, CONTROLLERS)
+    require_choice("--drive", drive, COMMANDS)
     require_choice("--law", law, LAWS)
     require_choice("--integrator", integrator, INTEGRATORS)
     if not (np.isfinite(duration) and duration > 0):
@@ -59,6 +65,13 @@ def track(
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     trajectory = setup.trajectory(start, move_time, duration - move_time)
     ctrl = setup.controller(controller, r, law=law)
+    layer = None
+    if drive != "torque":
+        try:
+            layer = DriveLayer(r, drive)
+        except ValueError as exc:
+            fail(f"--drive: {exc}")
+        ctrl = DriveCommand(ctrl, layer)
     with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
         out.mkdir(parents=True, exist_ok=True)
     if rate > 0 and controller == "ctc":
@@ -69,7 +82,7 @@ def track(
         task = bar.add_task("simulating", total=1.0)
         try:
             result = simulate(r, ctrl, trajectory, duration, control_rate=rate or None, integrator=integrator,
-                              progress=lambda f: bar.update(task, completed=f))
+                              progress=lambda f: bar.update(task, completed=f), drive=layer)
             diverged = None
         except SimulationDiverged as exc:
             result, diverged = exc.result, exc
@@ -84,13 +97,21 @@ def track(
     if diverged is not None:
         fail(f"{diverged} — partial log written to {out}", code=1)
     table = Table(title=f"{r.name}: tracking with {controller}")
-    for col in ("joint", "set-point [°]", "max |e| [rad]", "RMS e [rad]", "peak |τ| [N·m]"):
+    command = {"torque": "peak |τ| [N·m]", "voltage": "peak |V| [V]", "current": "peak |i| [A]"}[drive]
+    for col in ("joint", "set-point [°]", "max |e| [rad]", "RMS e [rad]", command):
         table.add_column(col, justify="right")
     for j, name in enumerate(r.joint_names):
         table.add_row(name, f"{np.degrees(result.q_ref[-1, j]):.2f}", f"{result.max_abs_error()[j]:.3e}",
                       f"{result.rms_error()[j]:.3e}", f"{result.peak_torque()[j]:.3e}")
     console.print(table)
     console.print(_reach_status(r.joint_names, result.error[-1], tolerance))
+    if layer is not None:
+        limit = layer.v_max if drive == "voltage" else layer.i_max
+        over = [name for j, name in enumerate(r.joint_names) if result.peak_torque()[j] > limit[j]]
+        if over:
+            console.print(Text.assemble(("the motors saturate", "bold red"), f": the controller asked for more than "
+                                        f"the drive's {drive} limit at {plain(', '.join(over))} (`limbsim size` "
+                                        "checks the drives and picks motors and gears that meet their limits)"))
     if result.meta["limited_joints"]:
         console.print(f"set-points limited to the joint range: {', '.join(result.meta['limited_joints'])}")
     console.print("wrote " + ", ".join(str(f) for f in files))
@@ -130,10 +151,15 @@ def size(
     move_time: float = typer.Option(MOVE_TIME, "--move-time", help="Time of the quintic motion to the set-points [s]."),
     catalogue: Path = typer.Option(None, "--catalogue", help="Motor catalogue CSV (default: seed 002 Table 2.16)."),
     out: Path = typer.Option(None, "--out", "-o", help="Also write the table as CSV here."),
+    back_drivable: bool = typer.Option(False, "--back-drivable",
+                                       help="Pick only back-drivable gears (the simulator refuses self-locking ones)."),
 ) -> None:
-    """Size the actuators along the set-point motion: peak/RMS torque, speed, power, motor."""
-    from ..dynamics.motors import THESIS_CATALOGUE, read_catalogue
+    """Size the actuators along the set-point motion: torque, speed, power, motor; per joint the drive
+    train's current, voltage, electrical power and heat, and a motor + gear meeting every limit."""
+    from ..dynamics.drive_sizing import size_drives
+    from ..dynamics.motors import DRIVE_CATALOGUE, GEARS, THESIS_CATALOGUE, read_catalogue
     from ..dynamics.sizing import size_actuators
+    from .drive_table import DRIVE_CSV_COLUMNS, drive_csv_fields, drive_tables
     from ..reproduce.thesis_tables import thesis_sizing
     from ..io import atomic_write_text
 
@@ -149,6 +175,10 @@ def size(
     setup = position_setup(r)
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     rows = size_actuators(r, setup.trajectory(start, move_time, 0.0), move_time, catalogue=motors)
+    electric = [m for m in motors if m.electrical] or list(DRIVE_CATALOGUE)
+    gears = [g for g in GEARS if g.back_drivable] if back_drivable else GEARS
+    drive_rows = size_drives(r, setup.trajectory(start, move_time, 0.0), move_time, motors=electric, gears=gears)
+    assumed = {m.name: m.assumed for m in electric}.get
     published = thesis_sizing(r)  # the thesis's I·α column, for the shipped robot it comes from
     table = Table(title=f"{r.name}: actuator sizing along the set-point motion ({move_time:g} s)")
     columns = ("joint", "peak|τ| N·m", "RMS τ N·m", "peak|q̇| rad/s", "peak|P| W", "Ia kg·m²",
@@ -156,8 +186,8 @@ def size(
     for col in columns:
         table.add_column(col, justify="right")
     lines = [",".join(["joint", "peak_torque", "rms_torque", "peak_speed", "peak_power", "rotor_inertia",
-                       "carried_inertia", "i_alpha", "thesis_i_alpha", "motor"])]
-    for s in rows:
+                       "carried_inertia", "i_alpha", "thesis_i_alpha", "motor", *DRIVE_CSV_COLUMNS])]
+    for s, drive_row in zip(rows, drive_rows):
         thesis = published.get(s.joint)
         motor = s.motor.name.split(" (")[0] if s.motor else "none covers it"
         table.add_row(s.joint, f"{s.peak_torque:.3e}", f"{s.rms_torque:.3e}", f"{s.peak_speed:.3g}",
@@ -166,10 +196,20 @@ def size(
         lines.append(",".join([s.joint, *(f"{v:.6e}" for v in (s.peak_torque, s.rms_torque, s.peak_speed,
                                                                 s.peak_power, s.rotor_inertia, s.carried_inertia,
                                                                 s.i_alpha)),
-                               f"{thesis[2]:.6e}" if thesis else "", f'"{motor}"']))
+                               f"{thesis[2]:.6e}" if thesis else "", f'"{motor}"',
+                               *drive_csv_fields(drive_row, assumed)]))
     console.print(table)
     console.print("I·α: carried inertia max A_jj − Ia times the peak acceleration (seed 002 §2.7); peak |τ| "
                   "includes gravity and coupling, which the thesis's estimate leaves out.")
+    given, chosen, flags = drive_tables(drive_rows, r.name)
+    for t in (given, chosen):
+        if t is not None:
+            console.print(t)
+    for flag in flags:
+        console.print(flag)
+    if any(assumed(d.chosen.drive.motor) for d in drive_rows if d.chosen):
+        console.print("Some picked motors have ASSUMED electrical data (limbsim.dynamics.motors: the thesis prints "
+                      "none); the 0308 B and 3564 B are datasheet values.")
     if out is not None:
         with output_errors("--out", out):
             atomic_write_text(out, "\n".join(lines) + "\n")
