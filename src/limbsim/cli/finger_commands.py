@@ -162,7 +162,7 @@ def simulate_command(
         cfg = SimConfig(reference=reference, t_end=t_end, ramp_time=d.ramp_time, feedforward=d.feedforward,
                         disturbance=0.01 if disturbance else 0.0, noise=0.004 if noise else 0.0)
         with console.status("simulating"):
-            res = simulate(d.discrete, cfg, Draws.friction_cases([friction]))
+            res = simulate(d.discrete, cfg, Draws.friction_cases([friction]), reference_filter=d.reference_filter)
     except ValueError as exc:
         fail(f"--reference: {exc}" if "reference" in str(exc) else str(exc))
     m = step_metrics(res.t, res.y[0], reference, res.u_cmd[0])

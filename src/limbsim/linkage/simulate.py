@@ -20,11 +20,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..control.robust.loop import ControlLoop, InverseDynamics
 from ..control.trajectory import rest_to_rest
 from .dynamics import FingerDynamics, dead_zone
 from .params import BODIES, FingerParameters, load_parameters
 
-__all__ = ["SimConfig", "SimResult", "FingerTables", "simulate", "Draws"]
+__all__ = ["SimConfig", "SimResult", "FingerTables", "simulate", "closed_loop", "finger_loop", "inverse_dynamics", "Draws"]
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,15 @@ class SimConfig:
         Add the nominal model's voltage along the reference path (inverse dynamics with the
         shipped parameters: S·r̈ + ½S'·ṙ² − Q_g + damping·ṙ + Coulomb, over k_f) to the
         controller's output. Needs ramp_time > 0.
+    anti_windup : bool
+        Condition the controller state on the saturated output
+        (:class:`limbsim.control.robust.loop.ControlLoop`).
+    delay : int
+        Computation delay in samples: the voltage computed from sample k is applied from
+        sample k + delay (0: at once; 1: a controller that computes during the period).
+    adc_bits : int or None
+        Quantise the measured position to this many bits over the mechanism's range (the
+        simulator's end stops); None: no quantisation.
     """
 
     reference: float = 0.017
@@ -78,6 +88,9 @@ class SimConfig:
     seed: int = 0
     ramp_time: float = 0.0
     feedforward: bool = False
+    anti_windup: bool = True
+    delay: int = 0
+    adc_bits: int | None = None
 
     def reference_at(self, t):
         """The reference r(t) [m] seen by the controller."""
@@ -105,6 +118,10 @@ class SimConfig:
             raise ValueError("feedforward needs a reference path: set ramp_time > 0")
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             raise ValueError(f"substeps must be an integer ≥ 1, got {self.substeps!r}")
+        if not (isinstance(self.delay, int) and self.delay >= 0):
+            raise ValueError(f"delay must be an integer ≥ 0 (samples), got {self.delay!r}")
+        if self.adc_bits is not None and not (isinstance(self.adc_bits, int) and 2 <= self.adc_bits <= 32):
+            raise ValueError(f"adc_bits must be an integer in 2..32 or None, got {self.adc_bits!r}")
 
 
 @dataclass
@@ -180,9 +197,32 @@ class SimResult:
     config: SimConfig = field(repr=False, default=None)
 
 
+def inverse_dynamics(tables: FingerTables) -> InverseDynamics:
+    """The nominal finger (shipped masses, friction and motor) as the loop's feed-forward model."""
+    p, dyn = tables.dyn.params, tables.dyn
+    nominal = tables.curves(np.ones((1, 7)))
+    return InverseDynamics(float(tables.x[0]), float(tables.x[1] - tables.x[0]), nominal["S"][0], nominal["dS"][0],
+                           nominal["Qg"][0], dyn.force_per_volt, dyn.motor_damping + p.viscous_coefficient(),
+                           p.coulomb_force(), p.friction["coulomb_velocity"])
+
+
+def finger_loop(controller, config: SimConfig = SimConfig(), tables: FingerTables | None = None,
+                reference_filter=None) -> ControlLoop:
+    """The loop of `config` around `controller`: its reference path, the nominal feed-forward,
+    the dead-zone offset of the parameter file, the saturation and the anti-windup."""
+    if abs(controller.Ts - config.Ts) > 1e-15:
+        raise ValueError(f"controller sample time {controller.Ts} differs from config.Ts {config.Ts}")
+    tables = tables if tables is not None else FingerTables()
+    width = tables.dyn.params.motor["dead_zone"] if config.dead_zone is None else config.dead_zone
+    return ControlLoop(controller, ramp_time=config.ramp_time,
+                       feedforward=inverse_dynamics(tables) if config.feedforward else None,
+                       offset=width if config.offset_compensation else 0.0, offset_band=config.offset_band,
+                       saturation=config.saturation, anti_windup=config.anti_windup, reference_filter=reference_filter)
+
+
 def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = None,
-             tables: FingerTables | None = None) -> SimResult:
-    """Run the closed loop for each draw of a batch.
+             tables: FingerTables | None = None, reference_filter=None) -> SimResult:
+    """Run the closed loop (:func:`finger_loop` around `controller`) for each draw of a batch.
 
     Parameters
     ----------
@@ -193,6 +233,8 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         Parameter scalings, default one nominal run.
     tables : FingerTables, optional
         Precomputed tables (reuse them across calls; default: the shipped parameters).
+    reference_filter : DiscreteController, optional
+        A 2-DOF filter on the reference (:class:`ControlLoop`).
 
     Raises
     ------
@@ -200,8 +242,32 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
         When the controller's sample time differs from config.Ts, or the reference is outside
         the mechanism's range.
     """
-    if abs(controller.Ts - config.Ts) > 1e-15:
-        raise ValueError(f"controller sample time {controller.Ts} differs from config.Ts {config.Ts}")
+    tables = tables if tables is not None else FingerTables()
+    loop = finger_loop(controller, config, tables, reference_filter)
+    n = (draws if draws is not None else Draws.nominal()).n
+    loop.reset(n)
+
+    def step(setpoint, y):
+        u = loop.step(setpoint, y)
+        return u, loop.u_cmd, loop.u_ctrl
+
+    return closed_loop(step, config, draws, tables)
+
+
+def closed_loop(step, config: SimConfig = SimConfig(), draws: Draws | None = None,
+                tables: FingerTables | None = None) -> SimResult:
+    """The nonlinear finger (each draw of a batch) in closed loop with a sampled controller `step`.
+
+    Parameters
+    ----------
+    step : callable
+        ``step(setpoint, y) -> (u, u_cmd, u_ctrl)`` once per sample: the set-point [m] and the
+        measured positions y (N,) [m] (disturbance, noise and ADC quantisation applied) to the
+        driver voltages (N,) [V] after saturation, before it, and before the offset. It keeps its
+        own state: a Python :class:`ControlLoop` or a compiled one (:mod:`…control.robust.loop_c`).
+    config, draws, tables : as :func:`simulate` (config.Ts is the sample time; the reference
+        is config.reference as a step set-point, the controller shapes its path).
+    """
     tables = tables if tables is not None else FingerTables()
     draws = draws if draws is not None else Draws.nominal()
     xg = tables.x
@@ -237,30 +303,20 @@ def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = 
     K = int(round(config.t_end / config.Ts)) + 1
     t = np.arange(K) * config.Ts
     rng = np.random.default_rng(config.seed)
-    r_t, rd_t, rdd_t = config.reference_path(t)
-    u_ff = np.zeros_like(t)
-    if config.feedforward:
-        # the nominal model along the path (the controller does not know the draw)
-        nominal = tables.curves(np.ones((1, 7)))
-        S_n, dS_n, Qg_n = (np.interp(r_t, xg, nominal[k][0]) for k in ("S", "dS", "Qg"))
-        kf_n = dyn.force_per_volt
-        force = (S_n * rdd_t + 0.5 * dS_n * rd_t ** 2 - Qg_n + (dyn.motor_damping + p.viscous_coefficient()) * rd_t
-                 + p.coulomb_force() * np.tanh(rd_t / vs))
-        u_ff = force / kf_n
+    lsb = None if config.adc_bits is None else (xg[-1] - xg[0]) / (2 ** config.adc_bits - 1)
     x, v = np.zeros(N), np.zeros(N)
-    xc = np.zeros((N, controller.order))
+    pending = [np.zeros(N)] * config.delay     # voltages computed but not yet applied
     out = {k: np.zeros((N, K)) for k in ("x", "y", "u", "u_cmd", "u_ctrl")}
     h = config.Ts / config.substeps
     for k in range(K):
         d_o = config.disturbance * np.sin(config.disturbance_frequency * t[k])
         y = x + d_o
-        noise = rng.uniform(-config.noise, config.noise, N) if config.noise > 0 else 0.0
-        e = r_t[k] - (y + noise)
-        # the feedback part scaled by the controller's gain schedule at the measured position
-        u_c = (xc @ controller.C + controller.D * e) * controller.gain_at(y + noise) + u_ff[k]
-        xc = xc @ controller.A.T + np.outer(e, controller.B)
-        u_cmd = u_c + (width * np.tanh(u_c / config.offset_band) if config.offset_compensation else 0.0)
-        u_term = np.clip(u_cmd, -config.saturation, config.saturation)
+        meas = y + (rng.uniform(-config.noise, config.noise, N) if config.noise > 0 else 0.0)
+        if lsb is not None:     # an ADC over the mechanism's range: nearest code, clipped to the range
+            meas = xg[0] + lsb * np.clip(np.round((meas - xg[0]) / lsb), 0, 2 ** config.adc_bits - 1)
+        u_term, u_cmd, u_c = step(config.reference, meas)
+        pending.append(np.asarray(u_term, dtype=float))
+        u_term = pending.pop(0)
         u_eff = dead_zone(u_term, width)
         out["x"][:, k], out["y"][:, k], out["u"][:, k], out["u_cmd"][:, k], out["u_ctrl"][:, k] = \
             x, y, u_term, u_cmd, u_c

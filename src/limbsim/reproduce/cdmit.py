@@ -364,7 +364,8 @@ def run(ctx: ReportContext) -> Section:
     fig, (ay, au) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for d in (d_th, d_tu, d_gm, d_pid):
         res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time,
-                                                      feedforward=d.feedforward), tables=tables)
+                                                      feedforward=d.feedforward), tables=tables,
+                       reference_filter=d.reference_filter)
         ay.plot(res.t, res.y[0] * 100, label=d.name)
         au.plot(res.t, res.u[0], label=d.name)
     t_ol = np.linspace(0, t_end, 501)
@@ -392,7 +393,8 @@ def run(ctx: ReportContext) -> Section:
     for d in (d_tu, d_pid):
         rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=3.0 if ctx.quick else 8.0, ramp_time=d.ramp_time,
                                             disturbance=0.01,
-                                            noise=0.004, feedforward=d.feedforward), tables=tables)
+                                            noise=0.004, feedforward=d.feedforward), tables=tables,
+                      reference_filter=d.reference_filter)
         late = rd.t > 1.0
         rms = float(np.sqrt(np.mean((rd.y[0, late] - 0.017) ** 2)))
         on_stop = float(np.mean(rd.x[0, late] >= tables.x[-1] - 1e-9) * 100)

@@ -74,6 +74,7 @@ class FingerDesign:
     discrete : DiscreteController
     ramp_time : float  (reference prefilter; 0 = step)
     feedforward : bool  (nominal-model feedforward along the prefiltered reference)
+    reference_filter : DiscreteController or None  (2-DOF term on r, e.g. the PID's −D(s)·r)
     metrics : dict (reference, friction scale) -> StepMetrics on the nonlinear finger
     """
 
@@ -92,6 +93,7 @@ class FingerDesign:
     metrics: dict = field(default_factory=dict)
     stability: dict = field(default_factory=dict)
     reduction_note: str = ""
+    reference_filter: DiscreteController | None = None
 
     @property
     def stable(self) -> bool:
@@ -104,14 +106,15 @@ class FingerDesign:
 
 
 def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: FingerTables | None = None,
-             t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES, feedforward: bool = False) -> dict:
+             t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES, feedforward: bool = False,
+             reference_filter: DiscreteController | None = None) -> dict:
     """Step metrics on the nonlinear finger for each (reference, friction scale)."""
     tables = tables if tables is not None else FingerTables()
     out = {}
     for r in references:
         res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
                                              feedforward=feedforward),
-                       Draws.friction_cases(frictions), tables)
+                       Draws.friction_cases(frictions), tables, reference_filter=reference_filter)
         for i, f in enumerate(frictions):
             out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u_cmd[i])
     return out
@@ -203,18 +206,22 @@ def design(weights: Weights = THESIS_WEIGHTS, dyn: FingerDynamics | None = None,
 
 def design_pid(dyn: FingerDynamics | None = None, response_time: float = 0.2, Ts: float = 1e-3,
                tables: FingerTables | None = None, evaluate_nonlinear: bool = True) -> FingerDesign:
-    """The comparison PID (:func:`tune_pid`) on the same linear plant, step reference."""
+    """The comparison PID (:func:`tune_pid`) on the same linear plant, step reference, derivative
+    on the measurement (``reference_filter`` = −D(s), :func:`.pid.derivative_on_measurement`)."""
+    from .pid import derivative_on_measurement
+
     dyn = dyn if dyn is not None else FingerDynamics()
     G = linearise(dyn)
-    C, _ = tune_pid(control.tf(G), response_time=response_time)
+    C, gains = tune_pid(control.tf(G), response_time=response_time)
     Css = control.ss(C)
     disc = DiscreteController.from_continuous(Css, Ts, name="finger_pid")
+    rf = DiscreteController.from_continuous(derivative_on_measurement(gains), Ts, name="finger_pid_d")
     out = FingerDesign(name=f"PID (pole placement, {response_time:g} s)", K=Css, Kr=Css, gamma_opt=None, gamma=None,
                        order=Css.nstates, reduced_order=Css.nstates, reduction_error=0.0,
                        margins=loop_report(G, Css), discrete=disc, stability=loop_stability(G, Css, Css, disc),
-                       reduction_note="not reduced")
+                       reduction_note="not reduced; derivative on the measurement", reference_filter=rf)
     if evaluate_nonlinear:
-        out.metrics = evaluate(disc, 0.0, tables)
+        out.metrics = evaluate(disc, 0.0, tables, reference_filter=rf)
     return out
 
 

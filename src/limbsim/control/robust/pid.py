@@ -4,6 +4,10 @@ The thesis used Simulink's PID Tuner; limbsim tunes by pole placement on the
 second-order plant G(s) = b/(s² + a1·s + a0): the closed-loop characteristic polynomial
 (with the derivative filter neglected) is set to (s + ω)³, ω = 3/t_r for a target
 response time t_r. The derivative is filtered with a time constant T_f = 1/(N·ω).
+
+The derivative acts on the measurement, not on the error (:func:`derivative_on_measurement`):
+the loop is the same, but a reference step no longer passes through Kd·s (on the finger a
+1.7 cm step gave a 188 V kick).
 """
 
 from __future__ import annotations
@@ -13,7 +17,7 @@ import math
 import control
 import numpy as np
 
-__all__ = ["tune_pid"]
+__all__ = ["tune_pid", "derivative_on_measurement"]
 
 
 def tune_pid(G, response_time: float = 0.2, filter_ratio: float = 10.0) -> tuple[control.TransferFunction, dict]:
@@ -56,3 +60,17 @@ def tune_pid(G, response_time: float = 0.2, filter_ratio: float = 10.0) -> tuple
     s = control.tf("s")
     C = kp + ki / s + kd * s / (tfilt * s + 1)
     return C, {"kp": float(kp), "ki": float(ki), "kd": float(kd), "tf": float(tfilt)}
+
+
+def derivative_on_measurement(gains: dict) -> control.TransferFunction:
+    """The reference filter F(s) = −Kd·s/(T_f·s + 1) that, added to the PID on the error,
+    leaves the derivative on the measurement only: PID(e) + F·r = Kp·e + Ki/s·e − Kd·s/(T_f·s + 1)·y.
+
+    Examples
+    --------
+    >>> F = derivative_on_measurement({"kd": 2.0, "tf": 0.01})
+    >>> round(float(control.evalfr(F, 1e6j).real), 3)   # −Kd/T_f at high frequency
+    -200.0
+    """
+    s = control.tf("s")
+    return -gains["kd"] * s / (gains["tf"] * s + 1)

@@ -1,0 +1,290 @@
+"""The whole sampled position loop of a one-axis servo, as it is deployed (issue #17 item 5).
+
+One call of :meth:`ControlLoop.step` per sample, from the set-point and the measured position
+y [m] to the driver voltage [V], does what the evaluated loop does and nothing else:
+
+1. **reference path** (2-DOF prefilter): a new set-point starts a quintic rest-to-rest path
+   from the current reference, of duration ``ramp_time`` (0: a step);
+2. **feed-forward**: the nominal model's voltage along the path (:class:`InverseDynamics`);
+3. **feedback**: the discrete controller on e = r − y, scaled by its gain schedule σ(y)
+   (:class:`.DiscreteController`), plus an optional filter on the reference (a 2-DOF term:
+   −D(s)·r turns a PID's derivative on the error into a derivative on the measurement);
+4. **dead-zone compensation**: + offset·tanh(u/offset_band) (seed 001 §4.2: the ±1.5 V offset);
+5. **saturation** ±``saturation`` with **anti-windup by conditioning** (Hanus): the state
+   advances with the realisable reference, the one that would have produced the output the
+   saturation let through, x[k+1] = A·x + B·(e + δ), δ = −(u_cmd − u)/(σ·D + D_F). For a
+   controller with a zero outside the unit circle an observer gain is used instead
+   (:func:`conditioning_gain`).
+
+The state update is written incrementally, x[k+1] = x[k] + ((A − I)·x[k] + B·e[k]): the same
+numbers in exact arithmetic, but a near-integrator's slow pole (A ≈ 1 − 1e-6) survives single
+precision, where A·x would lose the increment in the rounding of x. :mod:`.loop_c` writes this
+same step as C. All arrays are per run of a batch: state (N, n), inputs (N,).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .discrete import DiscreteController
+
+__all__ = ["InverseDynamics", "ControlLoop", "conditioning_gain", "quintic"]
+
+
+def quintic(tau):
+    """Shape s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ of the rest-to-rest path and its derivatives in τ.
+
+    Examples
+    --------
+    >>> [float(v) for v in quintic(0.5)]
+    [0.5, 1.875, 0.0]
+    """
+    tau = np.asarray(tau, dtype=float)
+    t2 = tau * tau
+    return (t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau)), t2 * (30.0 + tau * (-60.0 + 30.0 * tau)),
+            tau * (60.0 + tau * (-180.0 + 120.0 * tau)))
+
+
+@dataclass(frozen=True)
+class InverseDynamics:
+    """Nominal one-axis model for the feed-forward voltage [V]:
+
+        u_ff = (S(r)·r̈ + ½·S'(r)·ṙ² − Q_g(r) + damping·ṙ + coulomb·tanh(ṙ/v_s)) / k_f
+
+    Attributes
+    ----------
+    x0, dx : float
+        First point [m] and spacing [m] of the uniform grid of the tables.
+    S, dS, Qg : (n,) ndarray
+        Generalised inertia [kg], its derivative [kg/m] and the generalised gravity force [N].
+    kf : float
+        Force per volt [N/V].
+    damping, coulomb, vs : float
+        Viscous + back-EMF coefficient [N·s/m], Coulomb force [N], its smoothing speed [m/s].
+
+    Examples
+    --------
+    >>> m = InverseDynamics(0.0, 1.0, np.array([2.0, 2.0]), np.zeros(2), np.zeros(2), 0.5, 0.0, 0.0, 1.0)
+    >>> float(m.voltage(0.5, 0.0, 1.0))   # S·r̈/k_f
+    4.0
+    """
+
+    x0: float
+    dx: float
+    S: np.ndarray
+    dS: np.ndarray
+    Qg: np.ndarray
+    kf: float
+    damping: float
+    coulomb: float
+    vs: float
+
+    def __post_init__(self):
+        for name in ("S", "dS", "Qg"):
+            a = np.asarray(getattr(self, name), dtype=float).ravel()
+            if a.size < 2 or not np.all(np.isfinite(a)):
+                raise ValueError(f"{name} must be a finite table of at least 2 points")
+            object.__setattr__(self, name, a)
+        if not self.S.size == self.dS.size == self.Qg.size:
+            raise ValueError("S, dS and Qg must have the same number of points")
+        for name in ("x0", "dx", "kf", "damping", "coulomb", "vs"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v) or (name in ("dx", "kf", "vs") and v <= 0) or (name in ("damping", "coulomb") and v < 0):
+                raise ValueError(f"{name} must be finite{' and positive' if name in ('dx', 'kf', 'vs') else ''}, got {v!r}")
+            object.__setattr__(self, name, v)
+
+    def lookup(self, table: np.ndarray, r) -> np.ndarray:
+        """`table` interpolated linearly at r [m] (held at the ends), as the C code does it."""
+        s = np.clip((np.asarray(r, dtype=float) - self.x0) / self.dx, 0.0, table.size - 1.0)
+        i = np.minimum(s.astype(int), table.size - 2)
+        f = s - i
+        return table[i] + f * (table[i + 1] - table[i])
+
+    def voltage(self, r, rd, rdd) -> np.ndarray:
+        """The feed-forward voltage [V] at position r [m], speed ṙ [m/s], acceleration r̈ [m/s²]."""
+        force = (self.lookup(self.S, r) * rdd + 0.5 * self.lookup(self.dS, r) * rd * rd - self.lookup(self.Qg, r)
+                 + self.damping * rd + self.coulomb * np.tanh(rd / self.vs))
+        return force / self.kf
+
+
+def conditioning_gain(K: DiscreteController, F: DiscreteController | None = None,
+                      radius: float = 0.999) -> tuple[np.ndarray, str]:
+    """How the loop's anti-windup corrects the controller state; returns (L, method).
+
+    **Conditioning** (Hanus): the state is advanced with the *realisable reference*, the
+    reference that would have produced the realised output, r + δ with
+    δ = −(u_cmd − u)/(σ·D + D_F) (D_F the feedthrough of the reference filter F, 0 without
+    one), so x and F's state both move by B·δ, B_F·δ. Under saturation the controller then runs
+    on its zeros from r, the eigenvalues of A − B·C/D (with F: of the combined r → u system).
+    Used when every one lies in |z| ≤ 1 (Tustin maps a strictly proper controller's zero at
+    infinity to z = −1, a mode that neither grows nor decays); L is then None.
+
+    **Observer** (otherwise; F must be None): x += L·(u − u_cmd)/σ with L placing A − L·C at
+    the zeros, those outside |z| ≤ `radius` moved onto it.
+
+    Examples
+    --------
+    >>> import control
+    >>> pi = DiscreteController.from_continuous(control.tf([2.0, 10.0], [1.0, 0.0]), 1e-3)   # 2 + 10/s
+    >>> conditioning_gain(pi)
+    (None, 'conditioning')
+    """
+    n = K.order
+    A, B, C, D = K.A, K.B, K.C, K.D
+    if F is not None:
+        A = np.block([[K.A, np.zeros((n, F.order))], [np.zeros((F.order, n)), F.A]])
+        B, C, D = np.concatenate([K.B, F.B]), np.concatenate([K.C, F.C]), K.D + F.D
+    if A.shape[0] == 0:
+        return None, "conditioning"
+    if abs(D) > 1e-12 * (np.abs(C).max() + 1e-300):
+        zeros = np.linalg.eigvals(A - np.outer(B / D, C))
+        if np.max(np.abs(zeros)) <= 1 + 1e-12:
+            return None, "conditioning"
+        if F is not None:
+            raise ValueError("the controller with its reference filter has a zero outside the unit circle: "
+                             "conditioning would make it unstable under saturation")
+        poles = np.where(np.abs(zeros) > radius, zeros / np.abs(zeros) * radius, zeros)
+    else:
+        if F is not None:
+            raise ValueError("a reference filter needs a controller with feedthrough (D + D_F ≠ 0) to be conditioned")
+        poles = np.linspace(radius - 0.01 * n, radius, n)
+    from scipy.signal import place_poles
+
+    # distinct poles (single output): nudge repeated ones apart
+    poles = np.sort_complex(poles)
+    for i in range(1, n):
+        if abs(poles[i] - poles[i - 1]) < 1e-6:
+            poles[i] = poles[i - 1] * (1 - 1e-4)
+    L = place_poles(K.A.T, K.C.reshape(-1, 1), poles).gain_matrix.ravel()
+    return L, "observer"
+
+
+@dataclass
+class ControlLoop:
+    """The deployed loop: reference path, feed-forward, scheduled feedback, dead-zone offset,
+    saturation with anti-windup (module docstring). Units: m, s, V.
+
+    Attributes
+    ----------
+    feedback : DiscreteController
+        e = r − y [m] → voltage [V], with its optional gain schedule on y.
+    ramp_time : float
+        Duration of the quintic reference path [s]; 0 for steps.
+    feedforward : InverseDynamics or None
+        Needs ramp_time > 0.
+    offset, offset_band : float
+        Dead-zone compensation offset·tanh(u/offset_band) [V]; offset 0 for none.
+    saturation : float
+        Driver voltage limit [V] (inf for none).
+    anti_windup : bool
+        Condition the controller state on the saturated output.
+    reference_filter : DiscreteController or None
+        A discrete filter on r [m] added to the output (no schedule), e.g. −D(s) of a PID.
+
+    Examples
+    --------
+    >>> import control
+    >>> K = DiscreteController.from_continuous(control.tf([2.0, 10.0], [1.0, 0.0]), 1e-3)
+    >>> loop = ControlLoop(K, saturation=1.0)
+    >>> loop.reset()
+    >>> u = [float(loop.step(1.0, 0.0)[0]) for _ in range(3)]   # held at the limit, no wind-up
+    >>> u, bool(abs(loop.x[0, 0]) < 1.0)
+    ([1.0, 1.0, 1.0], True)
+    """
+
+    feedback: DiscreteController
+    ramp_time: float = 0.0
+    feedforward: InverseDynamics | None = None
+    offset: float = 0.0
+    offset_band: float = 0.05
+    saturation: float = math.inf
+    anti_windup: bool = True
+    reference_filter: DiscreteController | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.feedback, DiscreteController):
+            raise TypeError(f"feedback must be a DiscreteController, got {type(self.feedback).__name__}")
+        for name, low in (("ramp_time", 0.0), ("offset", 0.0)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= low):
+                raise ValueError(f"{name} must be finite and ≥ 0, got {v!r}")
+        if not (math.isfinite(self.offset_band) and self.offset_band > 0):
+            raise ValueError(f"offset_band must be positive, got {self.offset_band!r}")
+        if not self.saturation > 0:
+            raise ValueError(f"saturation must be positive, got {self.saturation!r}")
+        if self.feedforward is not None and self.ramp_time == 0:
+            raise ValueError("feedforward needs a reference path: set ramp_time > 0")
+        rf = self.reference_filter
+        if rf is not None and (not isinstance(rf, DiscreteController) or rf.Ts != self.feedback.Ts or rf.schedule is not None):
+            raise ValueError("reference_filter must be an unscheduled DiscreteController with the feedback's Ts")
+        self.aw_gain, self.aw_method = conditioning_gain(self.feedback, rf) if self.anti_windup else (None, "none")
+        self.reset()
+
+    @property
+    def Ts(self) -> float:
+        return self.feedback.Ts
+
+    @property
+    def ramp_samples(self) -> int:
+        """Length of the reference path in samples (the path is sampled at k·Ts, k = 0 … this)."""
+        return int(round(self.ramp_time / self.Ts))
+
+    def reset(self, n: int = 1, position=0.0) -> None:
+        """Zero controller states for a batch of `n` runs at rest at `position` [m] (the reference starts there)."""
+        self.x = np.zeros((n, self.feedback.order))
+        self.xf = np.zeros((n, 0 if self.reference_filter is None else self.reference_filter.order))
+        self.r_from = np.broadcast_to(np.asarray(position, dtype=float), (n,)).copy()
+        self.r_to = self.r_from.copy()
+        self.k = np.zeros(n, dtype=int)
+        self.u_cmd = self.u_ctrl = np.zeros(n)
+
+    def reference(self):
+        """(r, ṙ, r̈) of the path at the current sample."""
+        d = self.r_to - self.r_from
+        if self.ramp_time == 0:
+            return self.r_to.copy(), np.zeros_like(d), np.zeros_like(d)
+        T = self.ramp_time
+        s, ds, dds = quintic(np.minimum(self.k * self.Ts / T, 1.0))
+        return self.r_from + d * s, d * ds / T, d * dds / (T * T)
+
+    def step(self, setpoint, y) -> np.ndarray:
+        """One sample: the driver voltage u [V] for the set-point [m] and measured position y [m]
+        (scalars or (N,) arrays), then the state update. ``u_cmd`` (before the saturation) and
+        ``u_ctrl`` (feedback + feed-forward) of this sample stay as attributes."""
+        y = np.broadcast_to(np.asarray(y, dtype=float), self.r_to.shape)
+        setpoint = np.broadcast_to(np.asarray(setpoint, dtype=float), self.r_to.shape)
+        new = setpoint != self.r_to
+        if np.any(new):   # a new set-point: the path restarts from where the reference is now
+            self.r_from = np.where(new, self.reference()[0], self.r_from)
+            self.r_to = np.where(new, setpoint, self.r_to)
+            self.k = np.where(new, 0, self.k)
+        r, rd, rdd = self.reference()
+        K = self.feedback
+        e = r - y
+        sigma = K.gain_at(y)
+        u = sigma * (self.x @ K.C + K.D * e)
+        F = self.reference_filter
+        if F is not None:
+            u = u + self.xf @ F.C + F.D * r
+        if self.feedforward is not None:
+            u = u + self.feedforward.voltage(r, rd, rdd)
+        u_cmd = u + self.offset * np.tanh(u / self.offset_band) if self.offset > 0 else u
+        u_out = np.clip(u_cmd, -self.saturation, self.saturation)
+        # anti-windup: the state advances as if the controller had produced the output it realised
+        clipped = u_cmd - u_out
+        dx = self.x @ (K.A - np.eye(K.order)).T + np.outer(e, K.B)
+        if self.aw_method == "conditioning":
+            delta = -clipped / (sigma * K.D + (0.0 if F is None else F.D))   # realisable reference r + δ
+            dx = dx + np.outer(delta, K.B)
+        elif self.aw_method == "observer":
+            dx = dx - np.outer(clipped / sigma, self.aw_gain)
+        if F is not None:
+            rr = r + delta if self.aw_method == "conditioning" else r
+            self.xf = self.xf + (self.xf @ (F.A - np.eye(F.order)).T + np.outer(rr, F.B))
+        self.x = self.x + dx
+        self.k = np.minimum(self.k + 1, self.ramp_samples + 1)
+        self.u_cmd, self.u_ctrl = u_cmd, u
+        return u_out
