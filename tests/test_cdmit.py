@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import shutil
-import tempfile
 from pathlib import Path
 
 import control
@@ -20,7 +18,6 @@ from limbsim.linkage.kinematics import Linkage, LoopClosureError
 from limbsim.linkage.linearise import linearise, thesis_controller, thesis_plant
 from limbsim.linkage.params import load_parameters
 from limbsim.linkage.simulate import FingerTables
-from limbsim.reproduce.cdmit import c_matches_python
 
 
 @pytest.fixture(scope="module")
@@ -188,15 +185,10 @@ def test_tuned_design_specifications(tuned):
     assert np.all(mc["peak_voltage"] > 1.5)   # at least the dead-zone offset was commanded
 
 
-@pytest.mark.skipif(shutil.which("cc") is None, reason="no system C compiler")
-def test_exported_c_controller_reproduces_python(tuned):
-    d = tuned
+def test_controller_json_round_trips_exactly(tuned, tmp_path):
     errors = np.random.default_rng(7).normal(0.0, 0.005, 400)
-    with tempfile.TemporaryDirectory() as tmp:
-        assert c_matches_python(d.discrete, errors, Path(tmp)) <= 1e-9
-        path = d.discrete.to_json(Path(tmp) / "k.json")
-        again = DiscreteController.from_json(path)
-    assert np.array_equal(again.run(errors), d.discrete.run(errors))
+    again = DiscreteController.from_json(tuned.discrete.to_json(tmp_path / "k.json"))
+    assert np.array_equal(again.run(errors), tuned.discrete.run(errors))
 
 
 def test_bad_inputs_name_the_field(tmp_path):
@@ -363,7 +355,11 @@ def test_tuned_controller_has_integral_action_and_a_scheduled_controller_round_t
                            schedule=inertia_schedule(x=np.linspace(-0.02, 0.02, 9)))
     again = DiscreteController.from_json(c.to_json(tmp_path / "k.json"))
     assert np.array_equal(again.schedule[1], c.schedule[1]) and again.gain_at(0.0) == pytest.approx(1.0)
-    assert "cdmit" not in c.to_c() and "limbsim_controller_gain(double y)" in c.to_c()
+    from limbsim.control.robust.loop import ControlLoop
+    from limbsim.control.robust.loop_c import loop_c_source
+
+    src = loop_c_source(ControlLoop(c))
+    assert "cdmit" not in src and "limbsim_controller_gain(limbsim_controller_real y)" in src
 
 
 def test_bang_bang_bound_is_below_the_smooth_path():

@@ -71,7 +71,7 @@ def design_command(
     ramp_time: float = typer.Option(0.0, "--ramp-time", help="Quintic reference prefilter duration [s] (0: step)."),
     feedforward: bool = typer.Option(False, "--feedforward", help="Feed the nominal model's voltage forward "
                                                                   "along the prefiltered reference."),
-    out: Path = typer.Option(None, "--out", help="Directory for controller.json and controller.c."),
+    out: Path = typer.Option(None, "--out", help="Directory for controller.json and loop.c (the whole loop in C)."),
 ) -> None:
     """H-infinity mixed-sensitivity design on the finger linearised at rest.
 
@@ -121,10 +121,15 @@ def design_command(
             bad = ", ".join(k for k, v in d.stability.items() if not v)
             fail(f"--out: not writing the controller: the {bad} controller does not stabilise the plant "
                  f"({describe_loop(d.margins)})")
+        from ..control.robust.loop_c import write_loop_c
+        from ..linkage.simulate import SimConfig, finger_loop
+
+        loop = finger_loop(d.discrete, SimConfig(Ts=ts, ramp_time=ramp_time, feedforward=feedforward))
         with output_errors("--out", out):
             d.discrete.to_json(out / "controller.json")
-            d.discrete.write_c(out / "controller.c")
-        console.print(f"wrote {out / 'controller.json'} and {out / 'controller.c'}")
+            write_loop_c(loop, out / "loop.c")
+        console.print(f"wrote {out / 'controller.json'} (feedback K) and {out / 'loop.c'} (the whole loop: "
+                      "reference path, feed-forward, feedback, offset, saturation with anti-windup)")
 
 
 @finger_app.command("simulate")

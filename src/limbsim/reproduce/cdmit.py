@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
@@ -30,36 +28,71 @@ from ..linkage.dynamics import FingerDynamics  # noqa: E402
 from ..linkage.kinematics import LinkagePose  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
                                  thesis_plant_from_359)
-from ..linkage.simulate import Draws, FingerTables, SimConfig, simulate  # noqa: E402
+from ..control.robust.analysis import step_metrics  # noqa: E402
+from ..control.robust.loop_c import compile_loop, write_loop_c  # noqa: E402
+from ..linkage.simulate import Draws, FingerTables, SimConfig, closed_loop, finger_loop, simulate  # noqa: E402
+from ..symbolic.codegen import CompilerError  # noqa: E402
 from ..viz.save import save_figure  # noqa: E402
 from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
 
-__all__ = ["run", "c_matches_python"]
+__all__ = ["run", "c_loop_run"]
 
 
-def c_matches_python(controller, errors, workdir: Path) -> float:
-    """Compile the exported C controller with the system ``cc`` and run it on `errors`;
-    returns max |u_C − u_Python|. Raises RuntimeError when no C compiler is available."""
-    cc = shutil.which("cc")
-    if cc is None:
-        raise RuntimeError("no C compiler 'cc' on PATH")
-    workdir = Path(workdir)
-    src = controller.to_c() + f"""
-#include <stdio.h>
-int main(void) {{
-    {controller.name}_state s; {controller.name}_reset(&s);
-    double e;
-    while (scanf("%lf", &e) == 1) printf("%.17g\\n", {controller.name}_step(&s, e));
-    return 0;
-}}
-"""
-    (workdir / "ctrl.c").write_text(src)
-    subprocess.run([cc, "-std=c99", "-O0", "-ffp-contract=off", "-o", str(workdir / "ctrl"), str(workdir / "ctrl.c")],
-                   check=True, capture_output=True)
-    run = subprocess.run([str(workdir / "ctrl")], input="\n".join(repr(float(e)) for e in errors),
-                         capture_output=True, text=True, check=True)
-    u_c = np.array([float(v) for v in run.stdout.split()])
-    return float(np.max(np.abs(u_c - controller.run(errors))))
+def c_loop_run(d, reference: float, frictions=FRICTION_CASES, tables: FingerTables | None = None,
+               workdir: Path | None = None) -> dict:
+    """The design's whole loop exported to C (:mod:`…loop_c`), compiled in double and in single
+    precision, each in closed loop with the nonlinear finger (:func:`closed_loop`) with a one-sample
+    computation delay and 12-bit ADC quantisation of the position, beside the Python loop under
+    the same conditions and the Python loop as evaluated (no delay, no ADC).
+
+    Returns
+    -------
+    dict with "python", "c64", "c32", "ideal" (SimResult each), "loop" (ControlLoop) and "c32_lib".
+    Raises CompilerError when there is no working C compiler.
+    """
+    tables = tables if tables is not None else FingerTables()
+    base = SimConfig(reference=reference, Ts=d.discrete.Ts, ramp_time=d.ramp_time, feedforward=d.feedforward)
+    cfg = dataclasses.replace(base, delay=1, adc_bits=12)
+    draws = Draws.friction_cases(frictions)
+    loop = finger_loop(d.discrete, cfg, tables, d.reference_filter)
+    out = {"loop": loop, "python": simulate(d.discrete, cfg, draws, tables, reference_filter=d.reference_filter),
+           "ideal": simulate(d.discrete, base, draws, tables, reference_filter=d.reference_filter)}
+    for key, single in (("c64", False), ("c32", True)):
+        lib = compile_loop(loop, single=single, directory=workdir)
+        lib.reset(draws.n)
+        out[key] = closed_loop(lib.step, cfg, draws, tables)
+        out[f"{key}_lib"] = lib
+    return out
+
+
+def _c_loop_rows(d, tables, references, workdir: Path) -> list[Comparison]:
+    """Rows of :func:`c_loop_run` per reference: the C loop's step targets (delay + ADC), its
+    difference from the Python loop and single vs double precision, and the time per step."""
+    rows, runs = [], []
+    for r in references:
+        run = c_loop_run(d, r, tables=tables, workdir=workdir)
+        runs.append(run)
+        for i, f in enumerate(FRICTION_CASES):
+            m_c = step_metrics(run["c64"].t, run["c64"].y[i], r, run["c64"].u_cmd[i])
+            m_i = step_metrics(run["ideal"].t, run["ideal"].y[i], r, run["ideal"].u_cmd[i])
+            d64 = float(np.max(np.abs(run["c64"].y[i] - run["python"].y[i])))
+            d32 = float(np.max(np.abs(run["c32"].y[i] - run["c64"].y[i])))
+            row = _metric_row(f"C loop (double, 1-sample delay, 12-bit ADC) of {d.name}", r, f, m_c,
+                              f"as the Python loop: {m_i.overshoot:.1f} % / {m_i.settling_time:.3f} s / "
+                              f"{m_i.peak_voltage:.2f} V ({'✔' if m_i.meets() else '✘'})")
+            row.note = (row.note + "; " if row.note else "") + (
+                f"max |y_C − y_Python| = {d64:.1e} m (same delay and ADC); float vs double: max |Δy| = {d32:.1e} m "
+                f"= {d32 / abs(r) * 100:.3f} % of r")
+            rows.append(row)
+    lib = runs[0]["c64_lib"]
+    ns = lib.time_steps(np.full(runs[0]["python"].t.size, references[0]), runs[0]["python"].y[1])
+    bulk = lib.time_bulk(np.full(20 * ns.size, references[0]), np.tile(runs[0]["python"].y[1], 20))
+    ns32 = runs[0]["c32_lib"].time_bulk(np.full(20 * ns.size, references[0]), np.tile(runs[0]["python"].y[1], 20))
+    rows.append(Comparison("C loop: time per step on this machine (cc -O2, x86-64) [ns]", "—",
+                           f"double: mean {bulk:.0f} (bulk loop), median {np.median(ns):.0f}, 99.9 % {np.percentile(ns, 99.9):.0f}, "
+                           f"worst {ns.max():.0f} of {ns.size} timed singly (clock_gettime included); float: mean {ns32:.0f}",
+                           agrees=None, note="the worst case includes preemption on a shared machine; ≪ the 1 ms period"))
+    return rows
 
 
 def _metrics_rows(d, thesis_note: str) -> list[Comparison]:
@@ -439,15 +472,18 @@ def run(ctx: ReportContext) -> Section:
     # --- export ---------------------------------------------------------------------------
     ctx.progress("cdmit: C export")
     d_tu.discrete.to_json(out / "cdmit_controller.json")
-    d_tu.discrete.write_c(out / "cdmit_controller.c")
-    errors = np.random.default_rng(1).normal(0, 0.005, 500)
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            diff = c_matches_python(d_tu.discrete, errors, Path(tmp))
-        rows.append(Comparison("exported C controller vs Python on 500 recorded errors (max |Δu|) [V]", "—",
-                               f"{diff:.1e}", agrees=diff <= 1e-9))
-    except (RuntimeError, subprocess.CalledProcessError) as exc:
-        rows.append(Comparison("exported C controller vs Python", "—", f"not run: {exc}", agrees=None))
+    d_sc = scheduled(d_tu, dyn, tables, evaluate_nonlinear=False)
+    write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward), tables),
+                 out / "cdmit_loop.c", name="cdmit_loop")
+    if ctx.quick:
+        rows.append(Comparison("C loop (cdmit_loop.c) in closed loop with the finger", "—",
+                               "not run with --quick (the full report and tests/test_cdmit_c_loop.py run it)", agrees=None))
+    else:
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                rows += _c_loop_rows(d_sc, tables, STROKE_REFERENCES, Path(tmp))
+        except CompilerError as exc:
+            rows.append(Comparison("C loop in closed loop with the finger", "—", f"not run: {exc}", agrees=None))
 
     designs = (d_th, d_tu, d_gm, d_pid)
     strict = [d.name for d in designs if d.meets_targets()]
