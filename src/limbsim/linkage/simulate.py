@@ -63,6 +63,11 @@ class SimConfig:
         Add the nominal model's voltage along the reference path (inverse dynamics with the
         shipped parameters: S·r̈ + ½S'·ṙ² − Q_g + damping·ṙ + Coulomb, over k_f) to the
         controller's output. Needs ramp_time > 0.
+    friction_compensation : bool
+        Add the nominal Coulomb force in volts, F_c/k_f·tanh(e/friction_band), in the direction
+        of the tracking error e (the loop's friction compensation).
+    friction_band : float
+        Its smoothing [m].
     anti_windup : bool
         Condition the controller state on the saturated output
         (:class:`limbsim.control.robust.loop.ControlLoop`).
@@ -88,6 +93,8 @@ class SimConfig:
     seed: int = 0
     ramp_time: float = 0.0
     feedforward: bool = False
+    friction_compensation: bool = False
+    friction_band: float = 1e-4
     anti_windup: bool = True
     delay: int = 0
     adc_bits: int | None = None
@@ -105,7 +112,7 @@ class SimConfig:
         return tuple(x[:, 0].reshape(t.shape) for x in path)
 
     def __post_init__(self):
-        for name in ("t_end", "Ts", "saturation", "offset_band", "disturbance_frequency"):
+        for name in ("t_end", "Ts", "saturation", "offset_band", "disturbance_frequency", "friction_band"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} must be positive, got {v!r}")
@@ -209,7 +216,8 @@ def inverse_dynamics(tables: FingerTables) -> InverseDynamics:
 def finger_loop(controller, config: SimConfig = SimConfig(), tables: FingerTables | None = None,
                 reference_filter=None) -> ControlLoop:
     """The loop of `config` around `controller`: its reference path, the nominal feed-forward,
-    the dead-zone offset of the parameter file, the saturation and the anti-windup."""
+    the friction compensation, the dead-zone offset of the parameter file, the saturation and
+    the anti-windup."""
     if abs(controller.Ts - config.Ts) > 1e-15:
         raise ValueError(f"controller sample time {controller.Ts} differs from config.Ts {config.Ts}")
     tables = tables if tables is not None else FingerTables()
@@ -217,7 +225,9 @@ def finger_loop(controller, config: SimConfig = SimConfig(), tables: FingerTable
     return ControlLoop(controller, ramp_time=config.ramp_time,
                        feedforward=inverse_dynamics(tables) if config.feedforward else None,
                        offset=width if config.offset_compensation else 0.0, offset_band=config.offset_band,
-                       saturation=config.saturation, anti_windup=config.anti_windup, reference_filter=reference_filter)
+                       saturation=config.saturation, anti_windup=config.anti_windup, reference_filter=reference_filter,
+                       friction=(tables.dyn.params.coulomb_force() / tables.dyn.force_per_volt
+                                 if config.friction_compensation else 0.0), friction_band=config.friction_band)
 
 
 def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = None,

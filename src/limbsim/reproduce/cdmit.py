@@ -51,7 +51,8 @@ def c_loop_run(d, reference: float, frictions=FRICTION_CASES, tables: FingerTabl
     Raises CompilerError when there is no working C compiler.
     """
     tables = tables if tables is not None else FingerTables()
-    base = SimConfig(reference=reference, Ts=d.discrete.Ts, ramp_time=d.ramp_time, feedforward=d.feedforward)
+    base = SimConfig(reference=reference, Ts=d.discrete.Ts, ramp_time=d.ramp_time, feedforward=d.feedforward,
+                     friction_compensation=d.friction_compensation)
     cfg = dataclasses.replace(base, delay=1, adc_bits=12)
     draws = Draws.friction_cases(frictions)
     loop = finger_loop(d.discrete, cfg, tables, d.reference_filter)
@@ -473,7 +474,8 @@ def run(ctx: ReportContext) -> Section:
     ctx.progress("cdmit: C export")
     d_tu.discrete.to_json(out / "cdmit_controller.json")
     d_sc = scheduled(d_tu, dyn, tables, evaluate_nonlinear=False)
-    write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward), tables),
+    write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward,
+                                                      friction_compensation=d_sc.friction_compensation), tables),
                  out / "cdmit_loop.c", name="cdmit_loop")
     if ctx.quick:
         rows.append(Comparison("C loop (cdmit_loop.c) in closed loop with the finger", "—",

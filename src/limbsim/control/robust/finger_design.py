@@ -75,6 +75,7 @@ class FingerDesign:
     ramp_time : float  (reference prefilter; 0 = step)
     feedforward : bool  (nominal-model feedforward along the prefiltered reference)
     reference_filter : DiscreteController or None  (2-DOF term on r, e.g. the PID's −D(s)·r)
+    friction_compensation : bool  (nominal Coulomb force on the sign of the tracking error)
     metrics : dict (reference, friction scale) -> StepMetrics on the nonlinear finger
     """
 
@@ -94,6 +95,7 @@ class FingerDesign:
     stability: dict = field(default_factory=dict)
     reduction_note: str = ""
     reference_filter: DiscreteController | None = None
+    friction_compensation: bool = False
 
     @property
     def stable(self) -> bool:
@@ -107,13 +109,13 @@ class FingerDesign:
 
 def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: FingerTables | None = None,
              t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES, feedforward: bool = False,
-             reference_filter: DiscreteController | None = None) -> dict:
+             reference_filter: DiscreteController | None = None, friction_compensation: bool = False) -> dict:
     """Step metrics on the nonlinear finger for each (reference, friction scale)."""
     tables = tables if tables is not None else FingerTables()
     out = {}
     for r in references:
         res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
-                                             feedforward=feedforward),
+                                             feedforward=feedforward, friction_compensation=friction_compensation),
                        Draws.friction_cases(frictions), tables, reference_filter=reference_filter)
         for i, f in enumerate(frictions):
             out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u_cmd[i])
@@ -164,12 +166,13 @@ def reduce_stably(K, G, Ts: float, order: int | None = None, tol: float = 0.01):
 
 def steady_state_error(controller: DiscreteController, ramp_time: float = 0.0, feedforward: bool = False,
                        tables: FingerTables | None = None, references=REFERENCES, frictions=FRICTION_CASES,
-                       after: float = 1.0, t_end: float = 2.0) -> dict:
+                       after: float = 1.0, t_end: float = 2.0, friction_compensation: bool = False) -> dict:
     """max |r − y(t)| for `after` ≤ t ≤ `t_end` [m] on the nonlinear finger, per (reference, friction)."""
     out = {}
     for r in references:
         res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
-                                             feedforward=feedforward), Draws.friction_cases(frictions), tables)
+                                             feedforward=feedforward, friction_compensation=friction_compensation),
+                       Draws.friction_cases(frictions), tables)
         late = res.t >= after
         for i, f in enumerate(frictions):
             out[(r, f)] = float(np.max(np.abs(r - res.y[i, late])))
@@ -258,7 +261,8 @@ def tuned_design(**kwargs) -> FingerDesign:
 def scheduled(d: FingerDesign, dyn: FingerDynamics | None = None, tables: FingerTables | None = None,
               references=STROKE_REFERENCES, evaluate_nonlinear: bool = True) -> FingerDesign:
     """`d` with its discrete controller gain-scheduled by the inertia ratio σ(x) = a(x)/a(0)
-    (:mod:`.schedule`), evaluated at `references` with friction ±50 %. Margins and stability
+    (:mod:`.schedule`) and the loop's friction compensation on the tracking error, evaluated at
+    `references` with friction ±50 %. Margins and stability
     stay those at rest (σ(0) = 1); :func:`.schedule.stroke_analysis` checks every other point."""
     from dataclasses import replace
 
@@ -266,9 +270,11 @@ def scheduled(d: FingerDesign, dyn: FingerDynamics | None = None, tables: Finger
 
     disc = DiscreteController(d.discrete.A, d.discrete.B, d.discrete.C, d.discrete.D, d.discrete.Ts,
                               name=d.discrete.name + "_sched", schedule=inertia_schedule(dyn))
-    out = replace(d, name=d.name + ", inertia-scheduled", discrete=disc, metrics={})
+    out = replace(d, name=d.name + ", inertia-scheduled + friction compensation", discrete=disc, metrics={},
+                  friction_compensation=True)
     if evaluate_nonlinear:
-        out.metrics = evaluate(disc, d.ramp_time, tables, references=references, feedforward=d.feedforward)
+        out.metrics = evaluate(disc, d.ramp_time, tables, references=references, feedforward=d.feedforward,
+                               friction_compensation=True)
     return out
 
 

@@ -9,7 +9,10 @@ y [m] to the driver voltage [V], does what the evaluated loop does and nothing e
 3. **feedback**: the discrete controller on e = r − y, scaled by its gain schedule σ(y)
    (:class:`.DiscreteController`), plus an optional filter on the reference (a 2-DOF term:
    −D(s)·r turns a PID's derivative on the error into a derivative on the measurement);
-4. **dead-zone compensation**: + offset·tanh(u/offset_band) (seed 001 §4.2: the ±1.5 V offset);
+4. **friction compensation** (optional): + friction·tanh(e/friction_band), the nominal Coulomb
+   force in volts pushed in the direction of the tracking error, so a slider that lags the
+   path on an unknown friction is not left creeping in Coulomb's smoothing band;
+   **dead-zone compensation**: + offset·tanh(u/offset_band) (seed 001 §4.2: the ±1.5 V offset);
 5. **saturation** ±``saturation`` with **anti-windup by conditioning** (Hanus): the state
    advances with the realisable reference, the one that would have produced the output the
    saturation let through, x[k+1] = A·x + B·(e + δ), δ = −(u_cmd − u)/(σ·D + D_F). For a
@@ -183,6 +186,8 @@ class ControlLoop:
         Condition the controller state on the saturated output.
     reference_filter : DiscreteController or None
         A discrete filter on r [m] added to the output (no schedule), e.g. −D(s) of a PID.
+    friction, friction_band : float
+        Error-driven Coulomb compensation friction·tanh(e/friction_band) [V, m]; friction 0 for none.
 
     Examples
     --------
@@ -203,16 +208,19 @@ class ControlLoop:
     saturation: float = math.inf
     anti_windup: bool = True
     reference_filter: DiscreteController | None = None
+    friction: float = 0.0
+    friction_band: float = 1e-4
 
     def __post_init__(self):
         if not isinstance(self.feedback, DiscreteController):
             raise TypeError(f"feedback must be a DiscreteController, got {type(self.feedback).__name__}")
-        for name, low in (("ramp_time", 0.0), ("offset", 0.0)):
+        for name, low in (("ramp_time", 0.0), ("offset", 0.0), ("friction", 0.0)):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= low):
                 raise ValueError(f"{name} must be finite and ≥ 0, got {v!r}")
-        if not (math.isfinite(self.offset_band) and self.offset_band > 0):
-            raise ValueError(f"offset_band must be positive, got {self.offset_band!r}")
+        for name in ("offset_band", "friction_band"):
+            if not (math.isfinite(getattr(self, name)) and getattr(self, name) > 0):
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)!r}")
         if not self.saturation > 0:
             raise ValueError(f"saturation must be positive, got {self.saturation!r}")
         if self.feedforward is not None and self.ramp_time == 0:
@@ -271,6 +279,8 @@ class ControlLoop:
             u = u + self.xf @ F.C + F.D * r
         if self.feedforward is not None:
             u = u + self.feedforward.voltage(r, rd, rdd)
+        if self.friction > 0:
+            u = u + self.friction * np.tanh(e / self.friction_band)
         u_cmd = u + self.offset * np.tanh(u / self.offset_band) if self.offset > 0 else u
         u_out = np.clip(u_cmd, -self.saturation, self.saturation)
         # anti-windup: the state advances as if the controller had produced the output it realised

@@ -101,7 +101,7 @@ def loop_c_source(loop: ControlLoop, name: str | None = None) -> str:
         f" * Ts = {_num(K.Ts)} s. Call {nm}_step once per sample with the set-point and the measured",
         " * position; it returns the driver voltage. Compile with -D" + P + "_FLOAT32 for single precision.",
         " * reference path (quintic, ramp) -> feed-forward -> scheduled feedback + reference filter",
-        " * -> dead-zone offset -> saturation with anti-windup (" + comment_text(loop.aw_method) + ").",
+        " * -> friction compensation -> dead-zone offset -> saturation with anti-windup (" + comment_text(loop.aw_method) + ").",
         " */",
         "#include <math.h>",
         "",
@@ -204,6 +204,8 @@ def loop_c_source(loop: ControlLoop, name: str | None = None) -> str:
                   f"    u = u + force / {c(ff.kf)};"]
     else:
         lines.append("    (void)rd; (void)rdd;")
+    if loop.friction > 0:
+        lines.append(f"    u = u + {c(loop.friction)} * {P}_TANH(e / {c(loop.friction_band)});  /* Coulomb, on the error */")
     lines.append(f"    {R} u_cmd = " + (f"u + {c(loop.offset)} * {P}_TANH(u / {c(loop.offset_band)});"
                                          if loop.offset > 0 else "u;"))
     lines.append(f"    {R} u_out = u_cmd;")
