@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 from ..control.robust import DiscreteController, synthesise  # noqa: E402
 from ..control.robust.analysis import describe_loop  # noqa: E402
 from ..control.robust.schedule import inertia_schedule, stroke_analysis, stroke_grid  # noqa: E402
+from ..control.robust.mu import mu_robust_stability, parameter_box  # noqa: E402
 from ..control.robust.uncertainty import linear_monte_carlo, multiplicative_uncertainty, robust_stability  # noqa: E402
 from ..io import atomic_path  # noqa: E402
 from ..control.robust.finger_design import (FRICTION_CASES, REFERENCES, STROKE_REFERENCES,  # noqa: E402
@@ -197,17 +198,22 @@ def _robustness_rows(designs, dyn, tables, n_mc: int = 1000, points: int = 5) ->
                 if best is None or rs["margin"] > best[1]["margin"]:
                     best = (form, rs)
             form, rs = best
+            mu = mu_robust_stability(d.Kr, parameter_box(dyn, x, schedule=sched, points=points))
             mc = linear_monte_carlo(d.Kr, n_mc, schedule=sched, tables=tables, x_range=rng)
             unstable = int(np.sum(~mc["stable"]))
+            proved = rs["proved"] or mu["proved"]
             rows.append(Comparison(
-                f"{d.name}: robust stability on the {label} (small gain, {form} multiplicative uncertainty) "
-                f"and linear Monte Carlo ({n_mc} draws)", "robustness tests by simulation only (§4.2)",
+                f"{d.name}: robust stability on the {label} (small gain, {form} multiplicative uncertainty; "
+                f"structured μ, D-scaling, real α, β) and linear Monte Carlo ({n_mc} draws)",
+                "robustness tests by simulation only (§4.2)",
                 f"margin 1/‖l·{'T' if form == 'output' else 'S'}0‖∞ = {rs['margin']:.2f} "
                 f"({'proved' if rs['proved'] else 'not proved'}; peak at {rs['w_peak']:.3g} rad/s); "
-                f"Monte Carlo: {unstable} unstable of {n_mc}",
-                agrees=not (rs["proved"] and unstable > 0) and (rs["proved"] or None),
-                note="the bound is sufficient only (one complex Δ for real parameters), so 'not proved' with no "
-                     "unstable draw is no contradiction; a real-parametric μ bound would be tighter (not done)"))
+                f"μ bound {mu['peak']:.3f} at {mu['w_peak']:.3g} rad/s, margin {mu['margin']:.2f} "
+                f"({'proved' if mu['proved'] else 'not proved'}); Monte Carlo: {unstable} unstable of {n_mc}",
+                agrees=not (proved and unstable > 0) and (proved or None),
+                note="both bounds are sufficient only (small gain: one complex Δ for all parameters; μ: the "
+                     "D-scaled complex-μ bound on α, β varying independently over their ranges), so 'not "
+                     "proved' with no unstable draw is no contradiction"))
     return rows
 
 

@@ -30,7 +30,7 @@ from ..io import atomic_path, atomic_write_text
 from ..models.names import comment_text, safe_stem
 from .program import Program
 
-__all__ = ["python_source", "python_function", "c_source", "compile_c", "CompilerError"]
+__all__ = ["python_source", "python_function", "c_source", "compile_c", "build_shared_library", "CompilerError"]
 
 #: Input groups shared by every state of a batch (not per state).
 _SHARED = ("p", "g")
@@ -134,6 +134,25 @@ def c_source(program: Program) -> str:
     return "\n".join(lines)
 
 
+def build_shared_library(source: Path, library: Path, compiler: str = "cc", flags: tuple[str, ...] = ("-O2",)) -> Path:
+    """Compile the C file `source` into the shared library `library` (through a temporary name).
+
+    Raises
+    ------
+    CompilerError
+        If the compiler is missing or fails (its message is included).
+    """
+    with atomic_path(library) as tmp:
+        cmd = [compiler, *flags, "-shared", "-fPIC", "-o", str(tmp), str(source), "-lm"]
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True)
+        except FileNotFoundError:
+            raise CompilerError(f"C compiler {compiler!r} not found") from None
+        if done.returncode != 0:
+            raise CompilerError(f"{' '.join(cmd)} failed:\n{done.stderr}")
+    return library
+
+
 def compile_c(program: Program, directory: str | Path | None = None, compiler: str = "cc",
               flags: tuple[str, ...] = ("-O2",)) -> Callable[..., np.ndarray]:
     """Compile :func:`c_source` into a shared library and return a batched NumPy wrapper.
@@ -176,14 +195,7 @@ def compile_c(program: Program, directory: str | Path | None = None, compiler: s
     source = directory / f"{name}.c"
     library = directory / f"lib{name}.so"
     atomic_write_text(source, c_source(program))
-    with atomic_path(library) as tmp:
-        cmd = [compiler, *flags, "-shared", "-fPIC", "-o", str(tmp), str(source), "-lm"]
-        try:
-            done = subprocess.run(cmd, capture_output=True, text=True)
-        except FileNotFoundError:
-            raise CompilerError(f"C compiler {compiler!r} not found") from None
-        if done.returncode != 0:
-            raise CompilerError(f"{' '.join(cmd)} failed:\n{done.stderr}")
+    build_shared_library(source, library, compiler, flags)
     lib = ctypes.CDLL(str(library))
     batch = getattr(lib, f"{name}_batch")
     groups = list(program.inputs)

@@ -18,13 +18,12 @@ from __future__ import annotations
 import ctypes
 import keyword
 import re
-import subprocess
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ...io import atomic_path, atomic_write_text
+from ...io import atomic_write_text
 from ...models.names import comment_text
 from .loop import ControlLoop
 
@@ -347,7 +346,7 @@ def compile_loop(loop: ControlLoop, single: bool = False, directory: str | Path 
     limbsim.symbolic.codegen.CompilerError
         If the compiler is missing or fails (its message is included).
     """
-    from ...symbolic.codegen import CompilerError
+    from ...symbolic.codegen import build_shared_library
 
     nm = _name(loop.feedback.name if name is None else name)
     directory = Path(tempfile.mkdtemp(prefix="limbsim_loop_") if directory is None else directory)
@@ -355,14 +354,7 @@ def compile_loop(loop: ControlLoop, single: bool = False, directory: str | Path 
     stem = f"{nm}_{'f32' if single else 'f64'}"
     source = directory / f"{stem}.c"
     atomic_write_text(source, loop_c_source(loop, nm) + _HARNESS.format(nm=nm, R=f"{nm}_real"))
-    library = directory / f"lib{stem}.so"
-    with atomic_path(library) as tmp:
-        cmd = [compiler, "-std=c99", "-D_POSIX_C_SOURCE=199309L", *flags, "-ffp-contract=off", "-Wall", "-Werror",
-               *((f"-D{nm.upper()}_FLOAT32",) if single else ()), "-shared", "-fPIC", "-o", str(tmp), str(source), "-lm"]
-        try:
-            done = subprocess.run(cmd, capture_output=True, text=True)
-        except FileNotFoundError:
-            raise CompilerError(f"C compiler {compiler!r} not found") from None
-        if done.returncode != 0:
-            raise CompilerError(f"{' '.join(cmd)} failed:\n{done.stderr}")
+    library = build_shared_library(source, directory / f"lib{stem}.so", compiler,
+                                   ("-std=c99", "-D_POSIX_C_SOURCE=199309L", *flags, "-ffp-contract=off", "-Wall",
+                                    "-Werror", *((f"-D{nm.upper()}_FLOAT32",) if single else ())))
     return CompiledLoop(library, nm, single)
