@@ -382,6 +382,21 @@ def test_small_gain_proves_the_scheduled_design_on_the_flexion_stroke_and_monte_
     assert mc["stable"].all()       # the bound proves it, so no draw may be unstable
 
 
+def test_structured_mu_proves_the_scheduled_design_on_the_whole_stroke_and_monte_carlo_agrees(tuned):
+    """The D-scaled μ bound on the real parameters (α, β) proves robust stability on the whole range,
+    where the small-gain test cannot; a linear Monte Carlo over the family (per-body masses, x0
+    continuous) must then find no unstable draw. The fixed controller is not proved there."""
+    from limbsim.control.robust.mu import mu_robust_stability, parameter_box
+    from limbsim.control.robust.schedule import inertia_schedule, stroke_grid
+    from limbsim.control.robust.uncertainty import linear_monte_carlo
+
+    sched, xs = inertia_schedule(), stroke_grid(n=31)
+    rs = mu_robust_stability(tuned.Kr, parameter_box(x=xs, schedule=sched, points=3))
+    assert rs["proved"] and rs["margin"] > 1.1
+    assert not mu_robust_stability(tuned.Kr, parameter_box(x=xs, points=3))["proved"]
+    assert linear_monte_carlo(tuned.Kr, 100, schedule=sched, seed=1)["stable"].all()
+
+
 def test_glover_mcfarlane_design_stabilises_with_its_guaranteed_margin():
     from limbsim.control.robust.finger_design import loop_shaping_design
 
