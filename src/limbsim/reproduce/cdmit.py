@@ -86,13 +86,15 @@ def _c_loop_rows(d, tables, references, workdir: Path) -> list[Comparison]:
                 f"max |y_C − y_Python| = {d64:.1e} m (same delay and ADC); float vs double: max |Δy| = {d32:.1e} m "
                 f"= {d32 / abs(r) * 100:.3f} % of r")
             rows.append(row)
-    lib = runs[0]["c64_lib"]
-    ns = lib.time_steps(np.full(runs[0]["python"].t.size, references[0]), runs[0]["python"].y[1])
-    bulk = lib.time_bulk(np.full(20 * ns.size, references[0]), np.tile(runs[0]["python"].y[1], 20))
-    ns32 = runs[0]["c32_lib"].time_bulk(np.full(20 * ns.size, references[0]), np.tile(runs[0]["python"].y[1], 20))
+    lib, y = runs[0]["c64_lib"], runs[0]["python"].y[1]
+    sp = np.full(y.size, references[0])
+    ns = lib.time_steps(sp, y)
+    # the least of 5 bulk runs: the run least disturbed by the other jobs on the machine
+    bulk = {key: min(runs[0][f"{key}_lib"].time_bulk(sp, y) for _ in range(5)) for key in ("c64", "c32")}
     rows.append(Comparison("C loop: time per step on this machine (cc -O2, x86-64) [ns]", "—",
-                           f"double: mean {bulk:.0f} (bulk loop), median {np.median(ns):.0f}, 99.9 % {np.percentile(ns, 99.9):.0f}, "
-                           f"worst {ns.max():.0f} of {ns.size} timed singly (clock_gettime included); float: mean {ns32:.0f}",
+                           f"double: {bulk['c64']:.0f} per step (least of 5 runs of {y.size} steps), {ns.size} timed "
+                           f"singly: median {np.median(ns):.0f}, 99.9 % {np.percentile(ns, 99.9):.0f}, worst {ns.max():.0f} "
+                           f"(clock_gettime included); float: {bulk['c32']:.0f}",
                            agrees=None, note="the worst case includes preemption on a shared machine; ≪ the 1 ms period"))
     return rows
 
@@ -342,18 +344,24 @@ def run(ctx: ReportContext) -> Section:
                                agrees=d.stable, note=d.reduction_note))
     rows += _metrics_rows(d_tu, "0.2 s, < 5 %, ≤ 5 V (§4.1); −50 % friction: 6 % overshoot (Fig. 4.8)")
     rows += _metrics_rows(d_gm, "second design method (issue #17), same targets")
-    sse = steady_state_error(d_tu.discrete, d_tu.ramp_time, d_tu.feedforward, tables, t_end=1.2 if ctx.quick else 2.0,
-                             references=(0.0215,) if ctx.quick else REFERENCES)
-    worst = max(sse, key=sse.get)
-    rows.append(Comparison(f"{d_tu.name}: steady-state error max |r − y| for t ≥ 1 s, worst of both references "
-                           "and friction ±50 % [µm]", "target < 1 µm (issue #17)",
-                           f"{sse[worst] * 1e6:.1f} (r = {worst[0] * 100:.2f} cm, friction ×{worst[1]:g}); nominal "
-                           f"friction: {max(v for (r, f), v in sse.items() if f == 1.0) * 1e6:.2f}",
-                           agrees=sse[worst] < 1e-6,
-                           note="K carries integral action (W_S poles at −1e-3), but with friction off nominal the "
-                                "nominal feed-forward leaves an error of ~0.1 mm at the end of the path that the slider, "
-                                "stuck in the residual dead band of the smoothed offset compensation (±0.09 V), "
-                                "removes only over seconds"))
+    d_sc = scheduled(d_tu, dyn, tables, evaluate_nonlinear=False)
+    for d, why in ((d_tu, "K carries integral action (W_S poles at −1e-3), but with friction off nominal the nominal "
+                          "feed-forward leaves an error of ~0.1 mm at the end of the path that the slider, stuck in the "
+                          "residual dead band of the smoothed offset compensation (±0.09 V), removes only over seconds"),
+                   (d_sc, "the friction compensation on the error removes most of the lag, but what is left lies inside "
+                          "the smoothing of the two tanh compensations (0.1 mm, 0.05 V), where the near-integrator "
+                          "takes seconds")):
+        if ctx.quick and d is d_tu:
+            continue      # --quick: the scheduled design only
+        sse = steady_state_error(d.discrete, d.ramp_time, d.feedforward, tables, t_end=1.2 if ctx.quick else 2.0,
+                                 references=(0.0215,) if ctx.quick else REFERENCES,
+                                 friction_compensation=d.friction_compensation)
+        worst = max(sse, key=sse.get)
+        rows.append(Comparison(f"{d.name}: steady-state error max |r − y| for t ≥ 1 s, worst of both references "
+                               "and friction ±50 % [µm]", "target < 1 µm (issue #17)",
+                               f"{sse[worst] * 1e6:.1f} (r = {worst[0] * 100:.2f} cm, friction ×{worst[1]:g}); nominal "
+                               f"friction: {max(v for (r, f), v in sse.items() if f == 1.0) * 1e6:.2f}",
+                               agrees=sse[worst] < 1e-6, note=why))
     full = DiscreteController.from_continuous(d_tu.K, d_tu.discrete.Ts, name="cdmit_full")
     cost = {}
     for label, ctrl in (("full", full), ("reduced", d_tu.discrete)):
@@ -479,7 +487,6 @@ def run(ctx: ReportContext) -> Section:
     # --- export ---------------------------------------------------------------------------
     ctx.progress("cdmit: C export")
     d_tu.discrete.to_json(out / "cdmit_controller.json")
-    d_sc = scheduled(d_tu, dyn, tables, evaluate_nonlinear=False)
     write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward,
                                                       friction_compensation=d_sc.friction_compensation), tables),
                  out / "cdmit_loop.c", name="cdmit_loop")
