@@ -298,15 +298,17 @@ def closed_loop(step, config: SimConfig = SimConfig(), draws: Draws | None = Non
     width = p.motor["dead_zone"] if config.dead_zone is None else config.dead_zone
     dx, rows = xg[1] - xg[0], np.arange(N)
 
-    def lookup(name, x):
-        s = np.clip((x - xg[0]) / dx, 0, xg.size - 1.000001)
-        i = s.astype(int)
-        f = s - i
-        tab = curves[name]
-        return tab[rows, i] * (1 - f) + tab[rows, i + 1] * f
+    flat = [np.ascontiguousarray(curves[k]).ravel() for k in ("S", "dS", "Qg")]
+    row_start = rows * xg.size
 
     def accel(x, v, u_eff):
-        S, dS, Qg = lookup("S", x), lookup("dS", x), lookup("Qg", x)
+        # one grid position for the three tables (linear interpolation, clamped to the grid)
+        s = np.minimum(np.maximum((x - xg[0]) / dx, 0.0), xg.size - 1.000001)
+        i = s.astype(int)
+        f = s - i
+        g = 1 - f
+        j = row_start + i
+        S, dS, Qg = (tab.take(j) * g + tab.take(j + 1) * f for tab in flat)
         force = kf * u_eff - damping * v - coulomb * np.tanh(v / vs) + Qg - 0.5 * dS * v * v
         return force / S
 
