@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
@@ -18,6 +16,7 @@ import numpy as np  # noqa: E402
 from ..control.robust import DiscreteController, synthesise  # noqa: E402
 from ..control.robust.analysis import describe_loop  # noqa: E402
 from ..control.robust.schedule import inertia_schedule, stroke_analysis, stroke_grid  # noqa: E402
+from ..control.robust.mu import mu_robust_stability, parameter_box  # noqa: E402
 from ..control.robust.uncertainty import linear_monte_carlo, multiplicative_uncertainty, robust_stability  # noqa: E402
 from ..io import atomic_path  # noqa: E402
 from ..control.robust.finger_design import (FRICTION_CASES, REFERENCES, STROKE_REFERENCES,  # noqa: E402
@@ -30,36 +29,74 @@ from ..linkage.dynamics import FingerDynamics  # noqa: E402
 from ..linkage.kinematics import LinkagePose  # noqa: E402
 from ..linkage.linearise import (THESIS_359, linearise, thesis_controller, thesis_plant,  # noqa: E402
                                  thesis_plant_from_359)
-from ..linkage.simulate import Draws, FingerTables, SimConfig, simulate  # noqa: E402
+from ..control.robust.analysis import step_metrics  # noqa: E402
+from ..control.robust.loop_c import compile_loop, write_loop_c  # noqa: E402
+from ..linkage.simulate import Draws, FingerTables, SimConfig, closed_loop, finger_loop, simulate  # noqa: E402
+from ..symbolic.codegen import CompilerError  # noqa: E402
 from ..viz.save import save_figure  # noqa: E402
 from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
 
-__all__ = ["run", "c_matches_python"]
+__all__ = ["run", "c_loop_run"]
 
 
-def c_matches_python(controller, errors, workdir: Path) -> float:
-    """Compile the exported C controller with the system ``cc`` and run it on `errors`;
-    returns max |u_C − u_Python|. Raises RuntimeError when no C compiler is available."""
-    cc = shutil.which("cc")
-    if cc is None:
-        raise RuntimeError("no C compiler 'cc' on PATH")
-    workdir = Path(workdir)
-    src = controller.to_c() + f"""
-#include <stdio.h>
-int main(void) {{
-    {controller.name}_state s; {controller.name}_reset(&s);
-    double e;
-    while (scanf("%lf", &e) == 1) printf("%.17g\\n", {controller.name}_step(&s, e));
-    return 0;
-}}
-"""
-    (workdir / "ctrl.c").write_text(src)
-    subprocess.run([cc, "-std=c99", "-O0", "-ffp-contract=off", "-o", str(workdir / "ctrl"), str(workdir / "ctrl.c")],
-                   check=True, capture_output=True)
-    run = subprocess.run([str(workdir / "ctrl")], input="\n".join(repr(float(e)) for e in errors),
-                         capture_output=True, text=True, check=True)
-    u_c = np.array([float(v) for v in run.stdout.split()])
-    return float(np.max(np.abs(u_c - controller.run(errors))))
+def c_loop_run(d, reference: float, frictions=FRICTION_CASES, tables: FingerTables | None = None,
+               workdir: Path | None = None) -> dict:
+    """The design's whole loop exported to C (:mod:`…loop_c`), compiled in double and in single
+    precision, each in closed loop with the nonlinear finger (:func:`closed_loop`) with a one-sample
+    computation delay and 12-bit ADC quantisation of the position, beside the Python loop under
+    the same conditions and the Python loop as evaluated (no delay, no ADC).
+
+    Returns
+    -------
+    dict with "python", "c64", "c32", "ideal" (SimResult each), "loop" (ControlLoop) and "c32_lib".
+    Raises CompilerError when there is no working C compiler.
+    """
+    tables = tables if tables is not None else FingerTables()
+    base = SimConfig(reference=reference, Ts=d.discrete.Ts, ramp_time=d.ramp_time, feedforward=d.feedforward,
+                     friction_compensation=d.friction_compensation)
+    cfg = dataclasses.replace(base, delay=1, adc_bits=12)
+    draws = Draws.friction_cases(frictions)
+    loop = finger_loop(d.discrete, cfg, tables, d.reference_filter)
+    out = {"loop": loop, "python": simulate(d.discrete, cfg, draws, tables, reference_filter=d.reference_filter),
+           "ideal": simulate(d.discrete, base, draws, tables, reference_filter=d.reference_filter)}
+    for key, single in (("c64", False), ("c32", True)):
+        lib = compile_loop(loop, single=single, directory=workdir)
+        lib.reset(draws.n)
+        out[key] = closed_loop(lib.step, cfg, draws, tables)
+        out[f"{key}_lib"] = lib
+    return out
+
+
+def _c_loop_rows(d, tables, references, workdir: Path) -> list[Comparison]:
+    """Rows of :func:`c_loop_run` per reference: the C loop's step targets (delay + ADC), its
+    difference from the Python loop and single vs double precision, and the time per step."""
+    rows, runs = [], []
+    for r in references:
+        run = c_loop_run(d, r, tables=tables, workdir=workdir)
+        runs.append(run)
+        for i, f in enumerate(FRICTION_CASES):
+            m_c = step_metrics(run["c64"].t, run["c64"].y[i], r, run["c64"].u_cmd[i])
+            m_i = step_metrics(run["ideal"].t, run["ideal"].y[i], r, run["ideal"].u_cmd[i])
+            d64 = float(np.max(np.abs(run["c64"].y[i] - run["python"].y[i])))
+            d32 = float(np.max(np.abs(run["c32"].y[i] - run["c64"].y[i])))
+            row = _metric_row(f"C loop (double, 1-sample delay, 12-bit ADC) of {d.name}", r, f, m_c,
+                              f"as the Python loop: {m_i.overshoot:.1f} % / {m_i.settling_time:.3f} s / "
+                              f"{m_i.peak_voltage:.2f} V ({'✔' if m_i.meets() else '✘'})")
+            row.note = (row.note + "; " if row.note else "") + (
+                f"max |y_C − y_Python| = {d64:.1e} m (same delay and ADC); float vs double: max |Δy| = {d32:.1e} m "
+                f"= {d32 / abs(r) * 100:.3f} % of r")
+            rows.append(row)
+    lib, y = runs[0]["c64_lib"], runs[0]["python"].y[1]
+    sp = np.full(y.size, references[0])
+    ns = lib.time_steps(sp, y)
+    # the least of 5 bulk runs: the run least disturbed by the other jobs on the machine
+    bulk = {key: min(runs[0][f"{key}_lib"].time_bulk(sp, y) for _ in range(5)) for key in ("c64", "c32")}
+    rows.append(Comparison("C loop: time per step on this machine (cc -O2, x86-64) [ns]", "—",
+                           f"double: {bulk['c64']:.0f} per step (least of 5 runs of {y.size} steps), {ns.size} timed "
+                           f"singly: median {np.median(ns):.0f}, 99.9 % {np.percentile(ns, 99.9):.0f}, worst {ns.max():.0f} "
+                           f"(clock_gettime included); float: {bulk['c32']:.0f}",
+                           agrees=None, note="the worst case includes preemption on a shared machine; ≪ the 1 ms period"))
+    return rows
 
 
 def _metrics_rows(d, thesis_note: str) -> list[Comparison]:
@@ -163,17 +200,22 @@ def _robustness_rows(designs, dyn, tables, n_mc: int = 1000, points: int = 5) ->
                 if best is None or rs["margin"] > best[1]["margin"]:
                     best = (form, rs)
             form, rs = best
+            mu = mu_robust_stability(d.Kr, parameter_box(dyn, x, schedule=sched, points=points))
             mc = linear_monte_carlo(d.Kr, n_mc, schedule=sched, tables=tables, x_range=rng)
             unstable = int(np.sum(~mc["stable"]))
+            proved = rs["proved"] or mu["proved"]
             rows.append(Comparison(
-                f"{d.name}: robust stability on the {label} (small gain, {form} multiplicative uncertainty) "
-                f"and linear Monte Carlo ({n_mc} draws)", "robustness tests by simulation only (§4.2)",
+                f"{d.name}: robust stability on the {label} (small gain, {form} multiplicative uncertainty; "
+                f"structured μ, D-scaling, real α, β) and linear Monte Carlo ({n_mc} draws)",
+                "robustness tests by simulation only (§4.2)",
                 f"margin 1/‖l·{'T' if form == 'output' else 'S'}0‖∞ = {rs['margin']:.2f} "
                 f"({'proved' if rs['proved'] else 'not proved'}; peak at {rs['w_peak']:.3g} rad/s); "
-                f"Monte Carlo: {unstable} unstable of {n_mc}",
-                agrees=not (rs["proved"] and unstable > 0) and (rs["proved"] or None),
-                note="the bound is sufficient only (one complex Δ for real parameters), so 'not proved' with no "
-                     "unstable draw is no contradiction; a real-parametric μ bound would be tighter (not done)"))
+                f"μ bound {mu['peak']:.3f} at {mu['w_peak']:.3g} rad/s, margin {mu['margin']:.2f} "
+                f"({'proved' if mu['proved'] else 'not proved'}); Monte Carlo: {unstable} unstable of {n_mc}",
+                agrees=not (proved and unstable > 0) and (proved or None),
+                note="both bounds are sufficient only (small gain: one complex Δ for all parameters; μ: the "
+                     "D-scaled complex-μ bound on α, β varying independently over their ranges), so 'not "
+                     "proved' with no unstable draw is no contradiction"))
     return rows
 
 
@@ -302,18 +344,24 @@ def run(ctx: ReportContext) -> Section:
                                agrees=d.stable, note=d.reduction_note))
     rows += _metrics_rows(d_tu, "0.2 s, < 5 %, ≤ 5 V (§4.1); −50 % friction: 6 % overshoot (Fig. 4.8)")
     rows += _metrics_rows(d_gm, "second design method (issue #17), same targets")
-    sse = steady_state_error(d_tu.discrete, d_tu.ramp_time, d_tu.feedforward, tables, t_end=1.2 if ctx.quick else 2.0,
-                             references=(0.0215,) if ctx.quick else REFERENCES)
-    worst = max(sse, key=sse.get)
-    rows.append(Comparison(f"{d_tu.name}: steady-state error max |r − y| for t ≥ 1 s, worst of both references "
-                           "and friction ±50 % [µm]", "target < 1 µm (issue #17)",
-                           f"{sse[worst] * 1e6:.1f} (r = {worst[0] * 100:.2f} cm, friction ×{worst[1]:g}); nominal "
-                           f"friction: {max(v for (r, f), v in sse.items() if f == 1.0) * 1e6:.2f}",
-                           agrees=sse[worst] < 1e-6,
-                           note="K carries integral action (W_S poles at −1e-3), but with friction off nominal the "
-                                "nominal feed-forward leaves an error of ~0.1 mm at the end of the path that the slider, "
-                                "stuck in the residual dead band of the smoothed offset compensation (±0.09 V), "
-                                "removes only over seconds"))
+    d_sc = scheduled(d_tu, dyn, tables, evaluate_nonlinear=False)
+    for d, why in ((d_tu, "K carries integral action (W_S poles at −1e-3), but with friction off nominal the nominal "
+                          "feed-forward leaves an error of ~0.1 mm at the end of the path that the slider, stuck in the "
+                          "residual dead band of the smoothed offset compensation (±0.09 V), removes only over seconds"),
+                   (d_sc, "the friction compensation on the error removes most of the lag, but what is left lies inside "
+                          "the smoothing of the two tanh compensations (0.1 mm, 0.05 V), where the near-integrator "
+                          "takes seconds")):
+        if ctx.quick and d is d_tu:
+            continue      # --quick: the scheduled design only
+        sse = steady_state_error(d.discrete, d.ramp_time, d.feedforward, tables, t_end=1.2 if ctx.quick else 2.0,
+                                 references=(0.0215,) if ctx.quick else REFERENCES,
+                                 friction_compensation=d.friction_compensation)
+        worst = max(sse, key=sse.get)
+        rows.append(Comparison(f"{d.name}: steady-state error max |r − y| for t ≥ 1 s, worst of both references "
+                               "and friction ±50 % [µm]", "target < 1 µm (issue #17)",
+                               f"{sse[worst] * 1e6:.1f} (r = {worst[0] * 100:.2f} cm, friction ×{worst[1]:g}); nominal "
+                               f"friction: {max(v for (r, f), v in sse.items() if f == 1.0) * 1e6:.2f}",
+                               agrees=sse[worst] < 1e-6, note=why))
     full = DiscreteController.from_continuous(d_tu.K, d_tu.discrete.Ts, name="cdmit_full")
     cost = {}
     for label, ctrl in (("full", full), ("reduced", d_tu.discrete)):
@@ -364,7 +412,8 @@ def run(ctx: ReportContext) -> Section:
     fig, (ay, au) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for d in (d_th, d_tu, d_gm, d_pid):
         res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time,
-                                                      feedforward=d.feedforward), tables=tables)
+                                                      feedforward=d.feedforward), tables=tables,
+                       reference_filter=d.reference_filter)
         ay.plot(res.t, res.y[0] * 100, label=d.name)
         au.plot(res.t, res.u[0], label=d.name)
     t_ol = np.linspace(0, t_end, 501)
@@ -392,7 +441,8 @@ def run(ctx: ReportContext) -> Section:
     for d in (d_tu, d_pid):
         rd = simulate(d.discrete, SimConfig(reference=0.017, t_end=3.0 if ctx.quick else 8.0, ramp_time=d.ramp_time,
                                             disturbance=0.01,
-                                            noise=0.004, feedforward=d.feedforward), tables=tables)
+                                            noise=0.004, feedforward=d.feedforward), tables=tables,
+                      reference_filter=d.reference_filter)
         late = rd.t > 1.0
         rms = float(np.sqrt(np.mean((rd.y[0, late] - 0.017) ** 2)))
         on_stop = float(np.mean(rd.x[0, late] >= tables.x[-1] - 1e-9) * 100)
@@ -437,15 +487,18 @@ def run(ctx: ReportContext) -> Section:
     # --- export ---------------------------------------------------------------------------
     ctx.progress("cdmit: C export")
     d_tu.discrete.to_json(out / "cdmit_controller.json")
-    d_tu.discrete.write_c(out / "cdmit_controller.c")
-    errors = np.random.default_rng(1).normal(0, 0.005, 500)
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            diff = c_matches_python(d_tu.discrete, errors, Path(tmp))
-        rows.append(Comparison("exported C controller vs Python on 500 recorded errors (max |Δu|) [V]", "—",
-                               f"{diff:.1e}", agrees=diff <= 1e-9))
-    except (RuntimeError, subprocess.CalledProcessError) as exc:
-        rows.append(Comparison("exported C controller vs Python", "—", f"not run: {exc}", agrees=None))
+    write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward,
+                                                      friction_compensation=d_sc.friction_compensation), tables),
+                 out / "cdmit_loop.c", name="cdmit_loop")
+    if ctx.quick:
+        rows.append(Comparison("C loop (cdmit_loop.c) in closed loop with the finger", "—",
+                               "not run with --quick (the full report and tests/test_cdmit_c_loop.py run it)", agrees=None))
+    else:
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                rows += _c_loop_rows(d_sc, tables, STROKE_REFERENCES, Path(tmp))
+        except CompilerError as exc:
+            rows.append(Comparison("C loop in closed loop with the finger", "—", f"not run: {exc}", agrees=None))
 
     designs = (d_th, d_tu, d_gm, d_pid)
     strict = [d.name for d in designs if d.meets_targets()]
