@@ -31,6 +31,7 @@ import numpy as np
 
 from ..control.computed_torque import ComputedTorque
 from ..control.force import ExplicitForceControl, HybridForcePosition, force_profile, selection_switch
+from ..control.force_stability import explicit_force_poles, force_gain_limit
 from ..control.presets import position_setup
 from ..control.supervisor import GraspPlan, GraspSupervisor
 from ..models.hand import hand_of
@@ -184,6 +185,12 @@ def run_explicit(robot, duration: float = 0.5, force: float = 1.0, kfp: float = 
     way to the hand's grasp grip, within the ranges) touching a plane that faces
     its pressing direction; f_r = `force` into the plane; the sensor is the
     contact model. Gains as in §2.2.3: K_v = 1, K_pf = [1, 1, 1].
+
+    The sampled loop is stable only below a gain set by the tip's lightest operational-space
+    mass, the contact damping and the control period (:func:`~limbsim.control.force_stability.force_gain_limit`;
+    on seed 000's index at 10 kHz K_fp* ≈ 1.9): ``meta["kfp_limit"]`` holds it, ``meta["poles"]``
+    the sampled loop's poles at `kfp`. Above it the tip bounces at the Nyquist frequency, slides
+    and the finger folds off the plane.
     """
     hand = hand_of(robot)
     finger = hand.fingers[0].name if finger is None else hand.finger(finger).name
@@ -196,8 +203,12 @@ def run_explicit(robot, duration: float = 0.5, force: float = 1.0, kfp: float = 
     ctrl = ExplicitForceControl(robot.copy(), [(names[0], (0, 0, 0))], [force * direction], law="P", kfp=kfp,
                                 kv=kv, sensor=contact.sensor(names))
     rec = _Recorder(ctrl, contact, names, _force_belief(ctrl))
+    law = dict(stiffness=contact.stiffness, damping=contact.damping, stick_damping=contact.stick_damping)
+    loop = (robot, q0, names[0], (0, 0, 0), -direction)
     meta = {"scheme": "explicit", "law": "P (eq 2.10)", "kfp": kfp, "kv": kv, "control_rate": control_rate,
-            "direction": direction.tolist(), "finger": finger}
+            "direction": direction.tolist(), "finger": finger,
+            "kfp_limit": force_gain_limit(*loop, kv=kv, dt=1.0 / control_rate, **law),
+            "poles": explicit_force_poles(*loop, kfp, kv, 1.0 / control_rate, **law).tolist()}
     return _finish("explicit", lambda: simulate(robot, rec, hold(q0, duration), duration, control_rate=control_rate,
                                                 step=1.0 / control_rate, external_forces=contact, progress=progress),
                    rec, meta)
