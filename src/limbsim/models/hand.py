@@ -105,6 +105,9 @@ class Grip:
     touch : tuple of (str, str)
         Pairs of frames or contact names the posture brings together (documentation, tests).
     description, source : str
+    beyond_human_range : str
+        Empty when the posture lies within the human joint ranges; otherwise why it does not
+        (e.g. a published set-point that exceeds them).
     """
 
     name: str
@@ -113,6 +116,7 @@ class Grip:
     touch: tuple[tuple[str, str], ...] = ()
     description: str = ""
     source: str = ""
+    beyond_human_range: str = ""
 
     def q(self, joint_names, q_min=None, q_max=None) -> np.ndarray:
         """Set-points ordered as `joint_names`, clipped to ``[q_min, q_max]`` if given; (n,) ndarray.
@@ -208,7 +212,7 @@ class Hand:
 _HAND_KEYS = {"palm", "finger", "grip", "force"}
 _FINGER_KEYS = {"name", "joints", "tip", "contacts"}
 _CONTACT_KEYS = {"name", "frame", "point"}
-_GRIP_KEYS = {"name", "setpoint", "fingers", "touch", "description", "source"}
+_GRIP_KEYS = {"name", "setpoint", "fingers", "touch", "description", "source", "beyond_human_range"}
 
 
 def _default_contact_name(frame: str, point) -> str:
@@ -368,7 +372,7 @@ def _grip(index: int, t: dict, by_name: dict, scale: float, fingers: list, point
         for item in pair:
             if item not in points:
                 bad(where, f"field 'touch': {item!r} is neither a frame nor a contact point")
-    text = {k: t.get(k, "") for k in ("description", "source")}
+    text = {k: t.get(k, "") for k in ("description", "source", "beyond_human_range")}
     for k, v in text.items():
         if not isinstance(v, str):
             bad(where, f"field {k!r} must be a string, got {v!r}")
@@ -571,7 +575,7 @@ def hand_to_toml(hand: Hand, num, string) -> list[str]:
                   "setpoint = {" + ", ".join(f"{string(j)} = {num(v)}" for j, v in g.setpoint) + "}"]
         if g.touch:
             lines.append("touch = [" + ", ".join(names(p) for p in g.touch) + "]")
-        for key in ("description", "source"):
+        for key in ("description", "source", "beyond_human_range"):
             if getattr(g, key):
                 lines.append(f"{key} = {string(getattr(g, key))}")
     return lines
