@@ -2,11 +2,12 @@
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 import limbsim
 from limbsim.contact import ContactModel, ForceReading, finger_points
 from limbsim.contact.scenarios import grasp_object
+from limbsim.control.grips import grip_setpoint
 from limbsim.control.supervisor import GRIP_FORCE_PRESETS, GraspPlan, GraspSupervisor
 from limbsim.control.trajectory import hold
 from limbsim.sim import simulate
@@ -46,13 +47,62 @@ def test_supervised_cylinder_grasp_reaches_and_holds_its_target(preset):
     assert np.abs(true - target).max() <= 0.05 * target
 
 
-@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: Short phases for the property: a grasp runs to "done" within 0.75 s of simulated time.
+SHORT = dict(approach_time=0.05, close_time=0.25, rise_time=0.12, hold_time=0.1, release_time=0.04,
+             withdraw_time=0.06, grasp_timeout=0.35)
+
+
+def _gap(kind, center, size, p):
+    """Signed distance [m] from p to a sphere or to a cylinder along x, in closed form."""
+    d = p - center
+    return (np.linalg.norm(d) if kind == "sphere" else np.hypot(d[1], d[2])) - size
+
+
+def _reach(grip, kind, center, size, tips_only):
+    """How each gripping finger meets the object on its closing path; "tip", "blocked", "none" or "unclear".
+
+    Reference: forward kinematics along the supervisor's documented closing motion (the open hand,
+    q = 0, to the grip posture along one joint-space line: the approach to the pre-shape and the
+    closing quintic) and the objects' distance in closed form, not the simulation.
+    "tip": the tip reaches 0.1 mm into the object while every other point of the finger is still
+    0.3 mm clear; "blocked": another point is 1 mm in when the tip first touches (or at the end);
+    "none": the tip never comes within 0.3 mm and nothing else touches; otherwise "unclear".
+    """
+    q_grip = grip_setpoint(grip, HAND)
+    out = {}
+    for finger in _fingers(GraspPlan(grip=grip)):
+        points = finger_points(HAND, finger)[-1:] if tips_only else finger_points(HAND, finger)
+        gaps = np.array([[_gap(kind, center, size, HAND.frame_pose(s * q_grip, p.frame)[:3, :3] @ p.point
+                               + HAND.frame_pose(s * q_grip, p.frame)[:3, 3]) for p in points]
+                         for s in np.linspace(0.0, 1.0, 201)])
+        tip, others = gaps[:, -1], gaps[:, :-1].min(axis=1, initial=np.inf)
+        touch = int(np.argmax(tip <= 0)) if (tip <= 0).any() else len(tip) - 1
+        if tip.min() <= -1e-4 and others[:touch + 1].min(initial=np.inf) >= 3e-4:
+            out[finger] = "tip"
+        elif others[:touch + 1].min(initial=np.inf) <= -1e-3:
+            out[finger] = "blocked"
+        elif tip.min() >= 3e-4 and others.min(initial=np.inf) >= 3e-4:
+            out[finger] = "none"
+        else:
+            out[finger] = "unclear"
+    return out
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(kind=st.sampled_from(["cylinder", "sphere"]), size=st.floats(0.006, 0.02),
        dx=st.floats(-0.006, 0.006), dy=st.floats(-0.01, 0.01), dz=st.floats(-0.01, 0.01),
-       grip=st.sampled_from(["tripod", "tip_pinch"]))
-def test_supervisor_never_pushes_before_contact_and_stays_in_range(kind, size, dx, dy, dz, grip):
-    plan = GraspPlan(grip=grip, grasp_timeout=0.6, **FAST)
-    sup, res, _ = _grasp(plan, grasp_object(HAND, kind, grip, size, (dx, dy, dz)), 1.4, tips_only=True)
+       grip=st.sampled_from(["tripod", "tip_pinch"]), tips_only=st.booleans())
+def test_supervised_grasp_succeeds_exactly_where_the_grip_reaches_and_holds_within_5_percent(
+        kind, size, dx, dy, dz, grip, tips_only):
+    """Over objects and contact sets (tips only, or every phalanx too): where each gripping tip meets
+    the object first on its closing path the grasp completes and the true force holds within ±5 % of
+    the target; where a finger misses it or a phalanx meets it first, grasping times out, nothing
+    is pushed, and the hand withdraws. Safety rules hold either way."""
+    obj = grasp_object(HAND, kind, grip, size, (dx, dy, dz))
+    reach = _reach(grip, kind, obj.center, size, tips_only)
+    assume("unclear" not in reach.values())
+    plan = GraspPlan(grip=grip, **SHORT)
+    sup, res, contact = _grasp(plan, obj, 0.75, tips_only=tips_only)
     h = sup.history()
     commanded = np.linalg.norm(h["force_command"], axis=2) > 0
     assert not np.any(commanded & ~h["in_contact"] & (h["normal_force"] <= 0))   # only ever against a contact
@@ -60,7 +110,18 @@ def test_supervisor_never_pushes_before_contact_and_stays_in_range(kind, size, d
     assert not np.any(commanded & ~first_contact)                                  # never before the first touch
     assert np.all(h["q_ref"] >= HAND.q_min - 1e-12) and np.all(h["q_ref"] <= HAND.q_max + 1e-12)
     assert np.all(res.q >= HAND.q_min - np.radians(2)) and np.all(res.q <= HAND.q_max + np.radians(2))
-    assert sup.outcome in ("completed", "grasp failed", "grip force not reached", "running")
+    if set(reach.values()) == {"tip"}:
+        assert sup.outcome == "completed", reach
+        holding = h["phase"] == "holding"
+        assert holding.sum() >= 0.08 * 2000
+        tips = [f"{f}_tip" for f in _fingers(plan)]
+        true = np.array([[next((s.normal_force for s in contact.states(q, qd) if s.point.name == tip), 0.0)
+                          for tip in tips] for q, qd in zip(res.q[holding], res.qd[holding])])
+        assert np.abs(true - plan.force).max() <= 0.05 * plan.force
+    else:
+        assert sup.outcome == "grasp failed", reach
+        assert not commanded.any() and "gripping" not in sup.phase_times()
+        assert np.abs(res.q[-1]).max() < np.radians(2)                              # back open
 
 
 def _echo_sensor(tangential_fraction, plan):

@@ -248,24 +248,36 @@ def _pi_force_control(model, names, profile, gains: dict, measurement: str, cont
 
 def run_estimated(robot, duration: float = 2.0, rise_time: float = 1.0, force: float = 1.0,
                   measurement: str = "command", gains: dict | None = None, control_rate: float = 2000.0,
-                  progress=None) -> ForceRun:
+                  hold_posture: bool = False, progress=None) -> ForceRun:
     """Force control without position control, polynomial set-points (§3.2.2; seed 000 used Table 2.3's gains).
 
-    `gains` default :func:`default_gains`. The hand holds its position-control
+    `gains` default :func:`default_gains`. The hand starts at its position-control
     goal (seed 000's grasp posture, Table 2.1, for its hand) with a fixed ball
     touching each fingertip; each tip's set-point rises along a quintic to `force` [N] along
     its pressing direction in `rise_time`, then holds. ``measurement="command"``
     is the thesis's loop (the force estimated from the commanded torque);
     ``"sensor"`` closes the same gains on the contact model's true force.
+
+    ``hold_posture=False`` is the thesis's scheme: torques ``Jᵀ f`` only, so nothing
+    holds a three-joint finger's posture (§2.2.3) and the fingers fold off the balls
+    (on seed 000's hand the run diverges near 1 s). True: the same force law acts along
+    each set-point's direction while computed torque (`gains`' Kp, Kv) holds the goal
+    posture and the motion across it, the Cartesian selection of :class:`HybridForcePosition`
+    with S = 0 from the start.
     """
     q0, directions, contact, names = _tip_ball_scene(robot)
     gains = default_gains(robot) if gains is None else gains
     targets = _force_targets(directions, force)
-    ctrl = _pi_force_control(robot.copy(), names, force_profile(targets, rise_time), gains, measurement, contact)
-    rec = _Recorder(ctrl, contact, names, _force_belief(ctrl))
+    model = robot.copy()
+    fc = _pi_force_control(model, names, force_profile(targets, rise_time), gains, measurement, contact)
+    ctrl = fc
+    if hold_posture:
+        ctc = ComputedTorque(model, _per_joint(robot, gains, "kp"), _per_joint(robot, gains, "kv"))
+        ctrl = HybridForcePosition(ctc, fc, np.zeros(robot.n), cartesian=True)
+    rec = _Recorder(ctrl, contact, names, _force_belief(fc))
     meta = {"scheme": "estimated", "law": "PI (eq 2.12)", "measurement": measurement, "control_rate": control_rate,
-            "targets": targets.tolist()}
-    return _finish(f"estimated-{measurement}", lambda: simulate(
+            "targets": targets.tolist(), "hold_posture": bool(hold_posture)}
+    return _finish(f"estimated-{measurement}" + ("-held" if hold_posture else ""), lambda: simulate(
         robot, rec, hold(q0, duration), duration, control_rate=control_rate, step=min(1.0 / control_rate, 2.5e-4),
         external_forces=contact, progress=progress), rec, meta)
 
