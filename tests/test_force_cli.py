@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import numpy as np
+
 from typer.testing import CliRunner
 
 from limbsim.cli.main import app
@@ -57,3 +59,67 @@ def test_grasp_bad_out_fails_before_simulating(tmp_path, monkeypatch):
     text = " ".join(result.output.split())
     assert result.exit_code == 2 and "--out taken: taken is a file, not a directory" in text, result.output
     assert "simulating" not in text and "Traceback" not in text
+
+
+REAL = {}   # the scenario functions before any test replaced them
+
+
+def _short(monkeypatch, name, diverged=""):
+    """Replace contact.scenarios.<name> by the real run cut to 20 ms, recording the keywords the CLI passed;
+    `diverged` marks the run as diverged (the CLI's decision is under test, not the simulation)."""
+    import limbsim.contact.scenarios as scenarios
+
+    real, calls = REAL.setdefault(name, getattr(scenarios, name)), []
+
+    def short(robot, **kwargs):
+        calls.append(kwargs)
+        run = real(robot, **kwargs, duration=0.02, **({"rise_time": 0.01} if name == "run_estimated" else
+                                                       {"switch_time": 0.01, "rise_time": 0.005}))
+        run.diverged = diverged
+        return run
+
+    monkeypatch.setattr(scenarios, name, short)
+    import limbsim.contact.figures as figures
+    for plot in ("plot_run", "plot_force_errors"):   # the figures are tested elsewhere; they cost seconds here
+        monkeypatch.setattr(figures, plot, lambda run, path, title: path.write_bytes(b"") or path)
+    return calls
+
+
+def test_grasp_estimated_and_hybrid_default_to_the_variants_that_hold_the_posture(tmp_path, monkeypatch):
+    """Regression (issue #19): both exited 1 by default because the printed schemes diverge."""
+    for scheme, name, key in (("estimated", "run_estimated", "hold_posture"), ("hybrid", "run_hybrid", "cartesian")):
+        calls = _short(monkeypatch, name)
+        result = runner.invoke(app, ["grasp", "hand9", "--scheme", scheme, "--out", str(tmp_path)])
+        text = " ".join(result.output.split())
+        assert result.exit_code == 0, result.output
+        assert calls[-1][key] is True and "Cartesian selection" in text and "without diverging" in text
+        calls = _short(monkeypatch, name, diverged="simulation diverged at t = 0.02 s")
+        result = runner.invoke(app, ["grasp", "hand9", "--scheme", scheme, "--out", str(tmp_path)])
+        assert result.exit_code == 1 and "simulation diverged" in result.output    # a default that fails is an error
+
+
+def test_grasp_as_printed_reports_the_documented_divergence_and_exits_0(tmp_path, monkeypatch):
+    for scheme, name, key in (("estimated", "run_estimated", "hold_posture"), ("hybrid", "run_hybrid", "cartesian")):
+        calls = _short(monkeypatch, name, diverged="simulation diverged at t = 0.02 s")
+        result = runner.invoke(app, ["grasp", "hand9", "--scheme", scheme, "--as-printed", "--out", str(tmp_path)])
+        text = " ".join(result.output.split())
+        assert result.exit_code == 0, result.output
+        assert calls[-1][key] is False and "as printed (seed 000" in text
+        assert "as printed, the loop diverged at t = 0.02 s, as documented" in text
+    result = runner.invoke(app, ["grasp", "hand9", "--scheme", "supervised", "--as-printed", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "--as-printed" in result.output
+
+
+def test_the_held_estimated_loop_runs_where_the_printed_one_diverges():
+    """The default variant's physics: the printed force-only loop folds and diverges; the held one tracks."""
+    import limbsim
+    from limbsim.contact.scenarios import run_estimated
+
+    hand = limbsim.load("hand9")
+    printed = run_estimated(hand, duration=0.65, rise_time=0.25)     # diverges near 0.6 s
+    held = run_estimated(hand, duration=0.65, rise_time=0.25, hold_posture=True)
+    assert printed.diverged and not held.diverged
+    assert held.result.t[-1] > printed.result.t[-1]
+    true = np.linalg.norm(held.force_true[-1], axis=1)
+    assert np.all(np.abs(true - 1.0) < 0.1)          # the true contact force (the estimate's own error is ~5 %)
+    assert np.degrees(np.abs(held.result.q[-1] - held.result.q[0])).max() < 2.0

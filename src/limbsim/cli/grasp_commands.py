@@ -13,6 +13,16 @@ from .common import console, fail, load_robot, output_errors, progress_bar, requ
 from .main import app
 
 SCHEMES = ("mujoco", "supervised", "explicit", "estimated", "hybrid")
+#: The contact-model schemes whose seed 000 form diverges: {scheme: {as_printed: what runs}}.
+PRINTED_VARIANTS = {
+    "estimated": {False: "estimated force (PI, eq 2.12) along each set-point, the posture held by computed torque "
+                         "across it (Cartesian selection); --as-printed: force only, as seed 000 §3.2.2",
+                  True: "estimated force (PI, eq 2.12) without position control, as printed (seed 000 §3.2.2)"},
+    "hybrid": {False: "position until 1 s, then force along each set-point with the posture held (Cartesian "
+                      "selection I − d dᵀ); --as-printed: the joint selection of seed 000 Fig. 2.6",
+               True: "position until 1 s, then every joint switched to force (joint selection), as printed "
+                     "(seed 000 §3.2.3, Fig. 2.6)"},
+}
 #: Default --size [m]: the free object of --scheme mujoco (a 5 cm cylinder), the fixed one of the others.
 FREE_OBJECT_SIZE, FIXED_OBJECT_SIZE = 0.025, 0.012
 
@@ -36,6 +46,10 @@ def grasp(
     grip: str = typer.Option(None, "--grip", help="Grip of the hand's [hand] section to close to (default: its "
                              "first grip that is not 'open')."),
     finger: str = typer.Option(None, "--finger", help="Finger of --scheme explicit (default: the hand's first)."),
+    as_printed: bool = typer.Option(False, "--as-printed", help="--scheme estimated or hybrid as seed 000 prints "
+                                    "them: force only (no position control), and a selection over the joints; "
+                                    "both let three-joint fingers fold, and the run diverges (documented). Default: "
+                                    "the variants that work, the posture held by a Cartesian selection."),
     out: Path = typer.Option(Path("grasp"), "--out", "-o", help="Directory for figures and CSV."),
 ) -> None:
     """Run a force-control scheme of seed 000 §3.2 on a hand against fixed surfaces and write its figures."""
@@ -60,6 +74,9 @@ def grasp(
         require_choice("--grip", grip, [g for g in hand.grip_names if g != "open"])
     if finger is not None:
         require_choice("--finger", finger, hand.finger_names)
+    if as_printed and scheme not in PRINTED_VARIANTS:
+        fail(f"--as-printed: only --scheme {' or '.join(PRINTED_VARIANTS)} has a printed variant besides its "
+             f"default, got --scheme {scheme}")
     if force is not None and not (np.isfinite(force) and 0 < force <= 20):
         fail(f"--force: must be in (0, 20] N, got {force}")
     with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
@@ -79,9 +96,10 @@ def grasp(
         elif scheme == "explicit":
             run = run_explicit(r, force=1.0 if force is None else force, finger=finger, progress=progress)
         elif scheme == "estimated":
-            run = run_estimated(r, force=1.0 if force is None else force, progress=progress)
+            run = run_estimated(r, force=1.0 if force is None else force, hold_posture=not as_printed,
+                                progress=progress)
         else:
-            run = run_hybrid(r, force=1.0 if force is None else force, progress=progress)
+            run = run_hybrid(r, force=1.0 if force is None else force, cartesian=not as_printed, progress=progress)
     from ..contact.figures import plot_force_errors, plot_run
 
     with output_errors("--out", out):
@@ -101,8 +119,16 @@ def grasp(
         phases = ", ".join(f"{p} {t:.2f} s" for p, t in run.supervisor.phase_times().items())
         console.print(f"supervisor: {run.supervisor.outcome}; phases: {phases}")
     console.print("wrote " + ", ".join(str(f) for f in files))
-    if run.diverged:
+    if scheme in PRINTED_VARIANTS:
+        console.print(f"scheme: {escape(PRINTED_VARIANTS[scheme][as_printed])}")
+    if run.diverged and as_printed:
+        # The documented outcome of the printed scheme (docs/force-control.md), not a failure of the command.
+        console.print(f"as printed, the loop diverged at t = {run.result.t[-1]:.3g} s, as documented: nothing holds "
+                      "the posture of a three-joint finger (seed 000 §2.2.3); the default variant holds it")
+    elif run.diverged:
         fail(f"{run.diverged} — partial log written to {out}", code=1)
+    else:
+        console.print(f"ran to t = {run.result.t[-1]:.3g} s without diverging")
 
 
 def _mujoco_grasp(r, shape, size, mass, grip, force, hold, out: Path) -> None:
