@@ -13,7 +13,13 @@ Phases (seed 000 §2.2's manipulation steps, Fig. 3.13)::
     above ``contact_threshold``) stops where it touched; the phase ends when
     every gripping finger touches (seed 000: grasping ends "when all fingers
     have approached the object", so that the object is not pushed away), or
-    fails after ``grasp_timeout``.
+    fails after ``grasp_timeout``. The approach and the closing run along one
+    joint-space line from the start posture to the grip posture, and the sensors
+    are the tips: a grasp succeeds where every gripping tip meets the object
+    first on that line. An object beyond a finger's reach at the grip posture, or
+    met first by one of its phalanges (which stops the finger and which no tip
+    feels), makes grasping time out (``"grasp failed"``); the hand then withdraws
+    without having pushed.
 ``gripping``
     Force control along each contact normal, through Jᵀ: the force set-point
     rises along a quintic from the force measured at contact to the target;

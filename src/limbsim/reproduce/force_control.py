@@ -104,13 +104,20 @@ def run(ctx: ReportContext) -> Section:
     comps.append(Comparison("(a) largest joint drift of the index during force control [°]",
                             "\"the finger may take undesired postures\" (§2.2.3)", fmt(drift), None,
                             "Jᵀf cannot hold the null space of a three-joint planar finger pressing with a 2-D force"))
+    comps.append(Comparison("(a) stable range of K_fp of this sampled loop (poles of the linearised loop)",
+                            "not discussed (continuous loop)", f"K_fp < {fmt(a.meta['kfp_limit'])}", None,
+                            f"at {a.meta['control_rate']:g} Hz the pad's damper fed back through the hold rings at "
+                            "Nyquist above it: K_fp = 2 loses the contact (docs/force-control.md)"))
     for rate in (1000.0, 2000.0):
         slow = _explicit(hand, duration=0.1, control_rate=rate)
         tail = np.linalg.norm(slow.force_true[-20:, 0], axis=1)
         outcome = (f"diverged at t = {slow.result.t[-1]:.3g} s" if slow.diverged
                    else f"|f| between {fmt(tail.min())} and {fmt(tail.max())} N at the end")
+        pole = max(abs(p) for p in slow.meta["poles"])
         comps.append(Comparison(f"(a) the same loop sampled at {rate:g} Hz", "continuous (Simulink)", outcome, None,
-                                "index DIP: 1.5 g on a 5 kN/m pad; K_v = 1 N·s/m sampled"))
+                                f"index DIP: 1.5 g on a 5 kN/m pad; K_v = 1 N·s/m sampled; largest pole "
+                                f"|λ| = {fmt(pole)} ({'unstable' if pole >= 1 else 'stable'}), stable K_fp < "
+                                f"{fmt(slow.meta['kfp_limit'])}"))
     plot_run(a, ctx.out_dir / "force_a_explicit.png", "(a) explicit P force control, index tip, 1 N (cf. Fig. 3.3)")
     section.figures.append(("force_a_explicit.png", "(a) Explicit proportional force control of the index tip "
                             "against a plane, 1 N, force from the contact model (cf. Fig. 3.3)."))
