@@ -147,6 +147,20 @@ def test_slip_response_raises_the_grip_force_near_the_friction_cone(fraction, ra
     assert np.all(sup._target <= plan.force_max)
 
 
+@pytest.mark.parametrize("hold_until", [0.6, 0.9])
+def test_hold_until_ends_the_hold_at_that_time_whenever_it_began(hold_until):
+    """Every tip touches from the first tick (the echo sensor): holding begins at the end of the rise,
+    and releasing begins at the first tick at or after hold_until, not hold_time after the hold began."""
+    plan = GraspPlan(grip="tripod", hold_until=hold_until, **FAST)
+    sup = GraspSupervisor(HAND, _echo_sensor(0.5, plan), plan)
+    q = HAND.q_zero
+    for t in np.arange(0.0, 1.2, 1e-3):
+        sup.torque(t, q, q, None)
+    times = sup.phase_times()
+    assert times["holding"] < hold_until
+    assert times["releasing"] == pytest.approx(hold_until, abs=1.5e-3)
+
+
 def test_bad_arguments_raise_a_value_error_naming_them():
     nothing = lambda t, q, qd: ForceReading(np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(3, bool))  # noqa: E731
     with pytest.raises(ValueError, match="q_start"):
@@ -154,7 +168,7 @@ def test_bad_arguments_raise_a_value_error_naming_them():
     with pytest.raises(ValueError, match="slip_cooldown"):
         GraspPlan(slip_cooldown=0.0)
     for field, value in [("kfp", -0.1), ("kfi", np.nan), ("kv", -1.0), ("friction", 0.0),
-                         ("slip_margin", 1.5), ("slip_margin", np.nan), ("slip_gain", 0.8)]:
+                         ("slip_margin", 1.5), ("slip_margin", np.nan), ("slip_gain", 0.8), ("hold_until", -1.0)]:
         with pytest.raises(ValueError, match=f"^{field} must"):
             GraspPlan(**{field: value})
 

@@ -90,6 +90,10 @@ class GraspPlan:
         Normal grip-force target per finger [N] (:data:`GRIP_FORCE_PRESETS`).
     approach_time, close_time, rise_time, hold_time, release_time, withdraw_time : float
         Phase durations [s]; ``close_time`` is the time of the closing motion.
+    hold_until : float or None
+        Simulation time [s] at which holding ends, in place of ``hold_time`` after it began:
+        a hold tied to an outside timeline (an EMG recording's grip window), whatever the
+        moment the fingers touched. None (default): ``hold_time``.
     preshape : float
         Fraction of the way to the grip posture reached by the approach.
     press : float
@@ -124,6 +128,7 @@ class GraspPlan:
     close_time: float = 0.5
     rise_time: float = 0.4
     hold_time: float = 0.5
+    hold_until: float | None = None
     release_time: float = 0.3
     withdraw_time: float = 0.4
     preshape: float = 0.5
@@ -167,6 +172,8 @@ class GraspPlan:
             raise ValueError(f"press must be in [0, 1], got {self.press}")
         if not (np.isfinite(self.reseek) and self.reseek >= 0):
             raise ValueError(f"reseek must be finite and >= 0, got {self.reseek}")
+        if self.hold_until is not None and not (np.isfinite(self.hold_until) and self.hold_until > 0):
+            raise ValueError(f"hold_until must be a positive time in s or None, got {self.hold_until}")
         if self.force > self.force_max:
             raise ValueError(f"force ({self.force} N) must not exceed force_max ({self.force_max} N)")
 
@@ -364,7 +371,7 @@ class GraspSupervisor(Controller):
                 self._start_release(t)
         elif self.phase == "holding" and self.force_target is not None:
             self._target = np.full(len(self.tips), self._wanted(t))
-            if elapsed >= plan.hold_time:
+            if self._hold_over(t, elapsed):
                 self._start_release(t)
         elif self.phase == "holding":
             slipping = np.linalg.norm(reading.tangential_force, axis=1) > plan.slip_margin * plan.friction * reading.normal_force
@@ -374,7 +381,7 @@ class GraspSupervisor(Controller):
                 raised = np.minimum(self._target * plan.slip_gain, plan.force_max)
                 self._target = np.where(slipping, raised, self._target)
                 self._force_profile = rest_to_rest(self._force_reference(t), self._target, plan.slip_cooldown, start=t)
-            if elapsed >= plan.hold_time:
+            if self._hold_over(t, elapsed):
                 self._start_release(t)
         elif self.phase == "releasing" and elapsed >= plan.release_time:
             self._start_withdrawal(t, q)
@@ -382,6 +389,11 @@ class GraspSupervisor(Controller):
             self._enter("done", t)
             if self.outcome == "running":
                 self.outcome = "completed"
+
+    def _hold_over(self, t: float, elapsed: float) -> bool:
+        """Whether holding has lasted its ``hold_time``, or reached ``hold_until`` if the plan sets one."""
+        plan = self.plan
+        return t >= plan.hold_until if plan.hold_until is not None else elapsed >= plan.hold_time
 
     def _wanted(self, t: float) -> float:
         """The force target's value at `t`, clipped to [contact_threshold, force_max] [N]."""

@@ -271,8 +271,8 @@ def emg_grip(recording: Recording, robot, plan: GraspPlan | None = None, obj=Non
     robot : Robot
         A hand (``[hand]`` section or derived).
     plan : GraspPlan, optional
-        Timings and gains; ``hold_time`` is replaced so that the hold lasts to the end
-        of ``grip_s`` (longer if the force settles late), ``force_max`` by the top of
+        Timings and gains; ``hold_until`` is set so that the hold lasts to the end of
+        ``grip_s`` whenever the fingers touched, ``force_max`` by the top of
         the force range. Simulation time 0 is ``grip_s`` start − approach − closing.
     obj : Shape, optional
         Default a cylinder where the grip's tips meet (:func:`~limbsim.contact.scenarios.grasp_object`).
@@ -314,9 +314,10 @@ def emg_grip(recording: Recording, robot, plan: GraspPlan | None = None, obj=Non
         raise RecordingError(f"{recording.source}: grip_s {grip_s[0]:g}, {grip_s[1]:g} s leaves no room for the "
                              f"approach and closing ({plan.approach_time + plan.close_time:g} s) before it or the "
                              f"force rise ({plan.rise_time:g} s) inside it")
-    plan = replace(plan, hold_time=hold, force_max=intent.force_range[1],
+    plan = replace(plan, hold_until=grip_s[1] - start, force_max=intent.force_range[1],
                    force=min(plan.force, intent.force_range[1]))
-    duration = grip_s[1] - start + plan.release_time + plan.withdraw_time
+    # Each phase change happens on the first control tick at or after its time: a few ticks of margin.
+    duration = grip_s[1] - start + plan.release_time + plan.withdraw_time + 4.0 / control_rate
     run = run_supervised(robot, plan, obj, duration=duration, control_rate=control_rate, progress=progress,
                          force_target=lambda t: intent(t + start))
     return EmgGrip(run, intent, start, grip_s)
