@@ -31,6 +31,7 @@ import numpy as np
 
 from ..control.computed_torque import ComputedTorque
 from ..control.force import ExplicitForceControl, HybridForcePosition, force_profile, selection_switch
+from ..control.force_stability import explicit_force_poles, force_gain_limit
 from ..control.presets import position_setup
 from ..control.supervisor import GraspPlan, GraspSupervisor
 from ..models.hand import hand_of
@@ -184,6 +185,12 @@ def run_explicit(robot, duration: float = 0.5, force: float = 1.0, kfp: float = 
     way to the hand's grasp grip, within the ranges) touching a plane that faces
     its pressing direction; f_r = `force` into the plane; the sensor is the
     contact model. Gains as in §2.2.3: K_v = 1, K_pf = [1, 1, 1].
+
+    The sampled loop is stable only below a gain set by the tip's lightest operational-space
+    mass, the contact damping and the control period (:func:`~limbsim.control.force_stability.force_gain_limit`;
+    on seed 000's index at 10 kHz K_fp* ≈ 1.9): ``meta["kfp_limit"]`` holds it, ``meta["poles"]``
+    the sampled loop's poles at `kfp`. Above it the tip bounces at the Nyquist frequency, slides
+    and the finger folds off the plane.
     """
     hand = hand_of(robot)
     finger = hand.fingers[0].name if finger is None else hand.finger(finger).name
@@ -196,8 +203,12 @@ def run_explicit(robot, duration: float = 0.5, force: float = 1.0, kfp: float = 
     ctrl = ExplicitForceControl(robot.copy(), [(names[0], (0, 0, 0))], [force * direction], law="P", kfp=kfp,
                                 kv=kv, sensor=contact.sensor(names))
     rec = _Recorder(ctrl, contact, names, _force_belief(ctrl))
+    law = dict(stiffness=contact.stiffness, damping=contact.damping, stick_damping=contact.stick_damping)
+    loop = (robot, q0, names[0], (0, 0, 0), -direction)
     meta = {"scheme": "explicit", "law": "P (eq 2.10)", "kfp": kfp, "kv": kv, "control_rate": control_rate,
-            "direction": direction.tolist(), "finger": finger}
+            "direction": direction.tolist(), "finger": finger,
+            "kfp_limit": force_gain_limit(*loop, kv=kv, dt=1.0 / control_rate, **law),
+            "poles": explicit_force_poles(*loop, kfp, kv, 1.0 / control_rate, **law).tolist()}
     return _finish("explicit", lambda: simulate(robot, rec, hold(q0, duration), duration, control_rate=control_rate,
                                                 step=1.0 / control_rate, external_forces=contact, progress=progress),
                    rec, meta)
@@ -237,24 +248,36 @@ def _pi_force_control(model, names, profile, gains: dict, measurement: str, cont
 
 def run_estimated(robot, duration: float = 2.0, rise_time: float = 1.0, force: float = 1.0,
                   measurement: str = "command", gains: dict | None = None, control_rate: float = 2000.0,
-                  progress=None) -> ForceRun:
+                  hold_posture: bool = False, progress=None) -> ForceRun:
     """Force control without position control, polynomial set-points (§3.2.2; seed 000 used Table 2.3's gains).
 
-    `gains` default :func:`default_gains`. The hand holds its position-control
+    `gains` default :func:`default_gains`. The hand starts at its position-control
     goal (seed 000's grasp posture, Table 2.1, for its hand) with a fixed ball
     touching each fingertip; each tip's set-point rises along a quintic to `force` [N] along
     its pressing direction in `rise_time`, then holds. ``measurement="command"``
     is the thesis's loop (the force estimated from the commanded torque);
     ``"sensor"`` closes the same gains on the contact model's true force.
+
+    ``hold_posture=False`` is the thesis's scheme: torques ``Jᵀ f`` only, so nothing
+    holds a three-joint finger's posture (§2.2.3) and the fingers fold off the balls
+    (on seed 000's hand the run diverges near 1 s). True: the same force law acts along
+    each set-point's direction while computed torque (`gains`' Kp, Kv) holds the goal
+    posture and the motion across it, the Cartesian selection of :class:`HybridForcePosition`
+    with S = 0 from the start.
     """
     q0, directions, contact, names = _tip_ball_scene(robot)
     gains = default_gains(robot) if gains is None else gains
     targets = _force_targets(directions, force)
-    ctrl = _pi_force_control(robot.copy(), names, force_profile(targets, rise_time), gains, measurement, contact)
-    rec = _Recorder(ctrl, contact, names, _force_belief(ctrl))
+    model = robot.copy()
+    fc = _pi_force_control(model, names, force_profile(targets, rise_time), gains, measurement, contact)
+    ctrl = fc
+    if hold_posture:
+        ctc = ComputedTorque(model, _per_joint(robot, gains, "kp"), _per_joint(robot, gains, "kv"))
+        ctrl = HybridForcePosition(ctc, fc, np.zeros(robot.n), cartesian=True)
+    rec = _Recorder(ctrl, contact, names, _force_belief(fc))
     meta = {"scheme": "estimated", "law": "PI (eq 2.12)", "measurement": measurement, "control_rate": control_rate,
-            "targets": targets.tolist()}
-    return _finish(f"estimated-{measurement}", lambda: simulate(
+            "targets": targets.tolist(), "hold_posture": bool(hold_posture)}
+    return _finish(f"estimated-{measurement}" + ("-held" if hold_posture else ""), lambda: simulate(
         robot, rec, hold(q0, duration), duration, control_rate=control_rate, step=min(1.0 / control_rate, 2.5e-4),
         external_forces=contact, progress=progress), rec, meta)
 

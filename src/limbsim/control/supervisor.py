@@ -13,7 +13,13 @@ Phases (seed 000 §2.2's manipulation steps, Fig. 3.13)::
     above ``contact_threshold``) stops where it touched; the phase ends when
     every gripping finger touches (seed 000: grasping ends "when all fingers
     have approached the object", so that the object is not pushed away), or
-    fails after ``grasp_timeout``.
+    fails after ``grasp_timeout``. The approach and the closing run along one
+    joint-space line from the start posture to the grip posture, and the sensors
+    are the tips: a grasp succeeds where every gripping tip meets the object
+    first on that line. An object beyond a finger's reach at the grip posture, or
+    met first by one of its phalanges (which stops the finger and which no tip
+    feels), makes grasping time out (``"grasp failed"``); the hand then withdraws
+    without having pushed.
 ``gripping``
     Force control along each contact normal, through Jᵀ: the force set-point
     rises along a quintic from the force measured at contact to the target;
@@ -84,6 +90,10 @@ class GraspPlan:
         Normal grip-force target per finger [N] (:data:`GRIP_FORCE_PRESETS`).
     approach_time, close_time, rise_time, hold_time, release_time, withdraw_time : float
         Phase durations [s]; ``close_time`` is the time of the closing motion.
+    hold_until : float or None
+        Simulation time [s] at which holding ends, in place of ``hold_time`` after it began:
+        a hold tied to an outside timeline (an EMG recording's grip window), whatever the
+        moment the fingers touched. None (default): ``hold_time``.
     preshape : float
         Fraction of the way to the grip posture reached by the approach.
     press : float
@@ -118,6 +128,7 @@ class GraspPlan:
     close_time: float = 0.5
     rise_time: float = 0.4
     hold_time: float = 0.5
+    hold_until: float | None = None
     release_time: float = 0.3
     withdraw_time: float = 0.4
     preshape: float = 0.5
@@ -161,6 +172,8 @@ class GraspPlan:
             raise ValueError(f"press must be in [0, 1], got {self.press}")
         if not (np.isfinite(self.reseek) and self.reseek >= 0):
             raise ValueError(f"reseek must be finite and >= 0, got {self.reseek}")
+        if self.hold_until is not None and not (np.isfinite(self.hold_until) and self.hold_until > 0):
+            raise ValueError(f"hold_until must be a positive time in s or None, got {self.hold_until}")
         if self.force > self.force_max:
             raise ValueError(f"force ({self.force} N) must not exceed force_max ({self.force_max} N)")
 
@@ -360,7 +373,7 @@ class GraspSupervisor(Controller):
                 self._start_release(t)
         elif self.phase == "holding" and self.force_target is not None:
             self._target = np.full(len(self.tips), self._wanted(t))
-            if elapsed >= plan.hold_time:
+            if self._hold_over(t, elapsed):
                 self._start_release(t)
         elif self.phase == "holding":
             slipping = np.linalg.norm(reading.tangential_force, axis=1) > plan.slip_margin * plan.friction * reading.normal_force
@@ -370,7 +383,7 @@ class GraspSupervisor(Controller):
                 raised = np.minimum(self._target * plan.slip_gain, plan.force_max)
                 self._target = np.where(slipping, raised, self._target)
                 self._force_profile = rest_to_rest(self._force_reference(t), self._target, plan.slip_cooldown, start=t)
-            if elapsed >= plan.hold_time:
+            if self._hold_over(t, elapsed):
                 self._start_release(t)
         elif self.phase == "releasing" and elapsed >= plan.release_time:
             self._start_withdrawal(t, q)
@@ -378,6 +391,11 @@ class GraspSupervisor(Controller):
             self._enter("done", t)
             if self.outcome == "running":
                 self.outcome = "completed"
+
+    def _hold_over(self, t: float, elapsed: float) -> bool:
+        """Whether holding has lasted its ``hold_time``, or reached ``hold_until`` if the plan sets one."""
+        plan = self.plan
+        return t >= plan.hold_until if plan.hold_until is not None else elapsed >= plan.hold_time
 
     def _wanted(self, t: float) -> float:
         """The force target's value at `t`, clipped to [contact_threshold, force_max] [N]."""
