@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .dynamics.batch import BatchDynamics
 from .dynamics.rigid_body import RigidBodyDynamics
 from .kinematics.forward import ForwardKinematics
 from .kinematics.inverse import InverseKinematics
@@ -83,7 +84,7 @@ def load(name_or_path: str | Path) -> "Robot":
     return Robot(read_description(path))
 
 
-class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics):
+class Robot(ForwardKinematics, InverseKinematics, RigidBodyDynamics, BatchDynamics):
     """A robot prosthesis: its description, its Pinocchio model and data.
 
     Parameters

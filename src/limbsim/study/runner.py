@@ -1,0 +1,237 @@
+"""Run a study on Dask and keep every finished point in a Parquet dataset.
+
+The points are cut into fixed batches of ``[study] batch`` consecutive ids; each
+batch is one Dask task (:func:`run_batch`, on any worker) and, once finished, one
+Parquet file ``results/batch-<k>.parquet`` written by the client to a temporary
+name and renamed (:func:`limbsim.io.atomic_path`), so a killed client never leaves
+half a file. A row holds the point's id, seed, parameters, metrics, status, error
+text and timing.
+
+Faults. A worker that dies mid-task (killed, out of memory) has its tasks rerun
+by the Dask scheduler on another worker (``distributed.scheduler.allowed-failures``);
+a batch the cluster gives up on is reported and left missing. Interrupting the
+client (Ctrl-C, a kill) loses only the batches not yet written. Running the same
+study into the same folder again computes only the missing batches: the folder's
+``study.json`` records the study's digest, and another study is refused.
+
+The cluster. With no scheduler address an embedded
+:class:`dask.distributed.LocalCluster` starts one single-threaded worker process
+per core (the tasks are CPU-bound Python: threads would share one GIL); with an
+address the study runs on that cluster (``docs/studies.md``: dask-jobqueue, SSH,
+Kubernetes), whose workers need limbsim installed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+
+from ..io import atomic_path
+from .description import StudyDescription
+from .design import design_points, point_seed
+from .tasks import evaluate
+
+__all__ = ["run_study", "run_batch", "read_results", "result_schema", "RunReport", "StudyFolderError",
+           "TIMING_COLUMNS"]
+
+#: Columns that differ between identical runs (everything else is a pure function of the study).
+TIMING_COLUMNS = ("elapsed", "worker", "finished")
+_RESULTS = "results"
+
+
+class StudyFolderError(ValueError):
+    """The output folder holds another study's results."""
+
+
+@dataclass
+class RunReport:
+    """What a run did: points in the study, already there, computed now, and lost batches' errors."""
+
+    total: int
+    existing: int
+    computed: int
+    failed: int
+    lost: list[str]
+
+    @property
+    def complete(self) -> bool:
+        return self.existing + self.computed == self.total
+
+
+def run_batch(task: str, points: list[dict], seeds: list[int]) -> list[dict]:
+    """Evaluate one batch on a worker: :func:`limbsim.study.tasks.evaluate` plus the worker's name."""
+    rows = evaluate(task, points, seeds)
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    for row in rows:
+        row["worker"] = worker
+    return rows
+
+
+def result_schema(study: StudyDescription, points: list[dict]) -> pa.Schema:
+    """Columns of the dataset: id, batch, seed, parameters, metrics, status, error, timing."""
+    fields = [("point", pa.int64()), ("batch", pa.int64()), ("seed", pa.int64())]
+    for p in study.parameters:
+        text = p.kind == "values" and isinstance(p.values[0], str)
+        fields.append((p.name, pa.string() if text else pa.float64()))
+    metrics = study.task.metrics(study.inputs(points[0] if points else {}))
+    fields += [(m, pa.string() if kind == "str" else pa.float64()) for m, kind in metrics.items()]
+    fields += [("status", pa.string()), ("error", pa.string()), ("elapsed", pa.float64()), ("worker", pa.string()),
+               ("finished", pa.float64())]
+    return pa.schema(fields)
+
+
+def _batch_file(folder: Path, k: int) -> Path:
+    return folder / _RESULTS / f"batch-{k:07d}.parquet"
+
+
+def _claim_folder(study: StudyDescription, out: Path, total: int) -> None:
+    """Create `out` or check that it holds this study (by digest); record the study there."""
+    out.mkdir(parents=True, exist_ok=True)
+    record = out / "study.json"
+    meta = {"name": study.name, "task": study.task.name, "digest": study.digest, "points": total,
+            "batch": study.batch, "design": study.design, "parameters": [p.name for p in study.parameters],
+            "samples": study.samples, "summary": study.summary}
+    if record.is_file():
+        old = json.loads(record.read_text(encoding="utf-8"))
+        if old.get("digest") != study.digest:
+            raise StudyFolderError(f"{out}: holds the results of another study ({old.get('name')!r}, or this one "
+                                   "edited): choose another --out, or delete the folder to start again")
+        return
+    with atomic_path(record) as tmp:
+        tmp.write_text(json.dumps(meta, indent=1), encoding="utf-8")
+
+
+def _done_batches(out: Path) -> set[int]:
+    folder = out / _RESULTS
+    if not folder.is_dir():
+        return set()
+    for stale in folder.glob(".batch-*"):  # temporary files of a client killed while writing
+        stale.unlink(missing_ok=True)
+    return {int(p.stem.split("-")[1]) for p in folder.glob("batch-*.parquet")}
+
+
+def _client(scheduler: str | None, workers: int | None):
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           dashboard_address=None, silence_logs=40)
+    return Client(cluster), cluster
+
+
+def run_study(study: StudyDescription, out: str | Path, scheduler: str | None = None, workers: int | None = None,
+              on_progress: Callable[[int, int, int, float], None] | None = None) -> RunReport:
+    """Run the missing points of `study`, writing each finished batch to ``out/results``.
+
+    Parameters
+    ----------
+    study : StudyDescription
+    out : path
+        The output folder (created; a folder of another study is refused).
+    scheduler : str, optional
+        Address of a running Dask scheduler (``tcp://host:8786``); None starts a LocalCluster.
+    workers : int, optional
+        Worker processes of the LocalCluster (default one per core).
+    on_progress : callable, optional
+        ``on_progress(done, failed, total, rate)`` after each batch: points saved (earlier runs
+        included), points whose status is not ``ok``, points in the study, points per second now.
+
+    Returns
+    -------
+    RunReport
+
+    Raises
+    ------
+    StudyFolderError
+        When `out` holds another study.
+    """
+    out = Path(out)
+    points = design_points(study)
+    total = len(points)
+    _claim_folder(study, out, total)
+    schema = result_schema(study, points)
+    batches = [range(k, min(k + study.batch, total)) for k in range(0, total, study.batch)]
+    done = _done_batches(out)
+    todo = [b for b in range(len(batches)) if b not in done]
+    existing = sum(len(batches[b]) for b in done if b < len(batches))
+    failed = _failed_points(out) if done else 0
+    report = RunReport(total, existing, 0, failed, [])
+    if on_progress:
+        on_progress(existing, failed, total, 0.0)
+    if not todo:
+        return report
+    from dask.distributed import as_completed
+
+    client, cluster = _client(scheduler, workers)
+    start = time.perf_counter()
+    try:
+        futures = {}   # future -> batch index
+        for b in todo:
+            ids = batches[b]
+            future = client.submit(run_batch, study.task.name, [study.inputs(points[i]) for i in ids],
+                                   [point_seed(study.seed, i) for i in ids], pure=False,
+                                   key=f"limbsim-study-{study.digest[:12]}-{b}")
+            futures[future] = b
+        for future in as_completed(list(futures)):
+            b = futures.pop(future)
+            try:
+                rows = future.result()
+            except Exception as exc:  # noqa: BLE001 - a batch the cluster gave up on (KilledWorker, …)
+                report.lost.append(f"batch {b}: {type(exc).__name__}: {exc}")
+                continue
+            finally:
+                future.release()
+            _write_batch(out, b, batches[b], points, study, rows, schema)
+            report.computed += len(rows)
+            report.failed += sum(r["status"] != "ok" for r in rows)
+            if on_progress:
+                rate = report.computed / max(time.perf_counter() - start, 1e-9)
+                on_progress(report.existing + report.computed, report.failed, total, rate)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return report
+
+
+def _write_batch(out: Path, b: int, ids: range, points, study: StudyDescription, rows, schema: pa.Schema) -> None:
+    now = time.time()
+    records = []
+    for i, row in zip(ids, rows):
+        record = {"point": i, "batch": b, "seed": point_seed(study.seed, i), **points[i], **row, "finished": now}
+        records.append({name: record.get(name) for name in schema.names})
+    table = pa.Table.from_pylist(records, schema=schema)
+    with atomic_path(_batch_file(out, b)) as tmp:
+        pq.write_table(table, tmp)
+
+
+def _failed_points(out: Path) -> int:
+    table = read_results(out, columns=["status"])
+    return sum(s != "ok" for s in table.column("status").to_pylist())
+
+
+def read_results(out: str | Path, columns: list[str] | None = None) -> pa.Table:
+    """The study's results so far, one row per finished point, sorted by point id.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> read_results(tempfile.mkdtemp()).num_rows
+    0
+    """
+    folder = Path(out) / _RESULTS
+    files = sorted(folder.glob("batch-*.parquet")) if folder.is_dir() else []
+    if not files:
+        return pa.table({})
+    table = ds.dataset([str(f) for f in files], format="parquet").to_table(columns=columns)
+    return table.sort_by("point") if "point" in table.column_names else table
