@@ -15,7 +15,7 @@ vectorised integration (:func:`limbsim.linkage.simulate.simulate`).
 Tasks
 -----
 ``ishigami``
-    The Ishigami function f = sin x1 + a sin² x2 + b x4 sin x1 (Ishigami & Homma 1990), whose Sobol
+    The Ishigami function f = sin x1 + a sin² x2 + b x3⁴ sin x1 (Ishigami & Homma 1990), whose Sobol
     indices are known in closed form: the reference of the sensitivity analysis, and the fast
     trivial task of the tests (``delay`` makes each point last that long).
 ``track``
@@ -132,7 +132,7 @@ def evaluate(task: "Task | str", points: list[dict], seeds: list[int]) -> list[d
 
     Examples
     --------
-    >>> base = {"a": 7.0, "b": 0.1, "delay": 0.0}
+    >>> base = {"a": 7.0, "b": 0.1, "noise": 0.0, "delay": 0.0}
     >>> rows = evaluate("ishigami", [base | {"x1": 0.0, "x2": 1.0, "x3": 0.0}, base | {"x1": 9.0, "x2": 0, "x3": 0}],
     ...                 [0, 1])
     >>> round(rows[0]["y"], 6), rows[0]["status"], rows[1]["status"]
@@ -162,7 +162,8 @@ def _ishigami(p: dict, seed: int) -> dict:
     if p["delay"] > 0:
         time.sleep(p["delay"])
     x1, x2, x3 = p["x1"], p["x2"], p["x3"]
-    return {"y": math.sin(x1) + p["a"] * math.sin(x2) ** 2 + p["b"] * x3**4 * math.sin(x1)}
+    noise = p["noise"] * np.random.default_rng(seed).standard_normal() if p["noise"] else 0.0
+    return {"y": math.sin(x1) + p["a"] * math.sin(x2) ** 2 + p["b"] * x3**4 * math.sin(x1) + noise}
 
 
 # --- robots with varied description fields ------------------------------------------------------
@@ -346,6 +347,7 @@ def _tasks() -> dict[str, Task]:
             Input("x1", "input 1 (domain [-π, π]; outside it the point raises)", low=-10, high=10),
             Input("x2", "input 2", low=-10, high=10), Input("x3", "input 3", low=-10, high=10),
             Input("a", "coefficient a", 7.0, -100, 100), Input("b", "coefficient b", 0.1, -100, 100),
+            Input("noise", "sd of a Gaussian noise drawn from the point's seed", 0.0, 0.0, 100.0),
             Input("delay", "sleep per point [s] (fault tests)", 0.0, 0.0, 60.0)),
             _floats("y"), _per_point(_ishigami)),
         Task("track", "closed-loop joint tracking along the description's [control] set-up", (
