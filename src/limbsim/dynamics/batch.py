@@ -5,9 +5,10 @@ identification regressor, a Monte Carlo over initial conditions). A Python loop
 of ``pin.rnea`` pays the binding and argument checks per state;
 ``pinocchio.rneaInParallel`` / ``abaInParallel`` take the states as the columns of
 one matrix and run over a :class:`pinocchio.ModelPool` (one ``Data`` per thread),
-in C++. The results are the per-call ones (same algorithm, same floating-point
-operations), friction and rotor inertia included as in
-:meth:`~limbsim.dynamics.rigid_body.RigidBodyDynamics.inverse_dynamics`.
+in C++. Inverse dynamics gives the per-call result bit for bit; forward dynamics
+differs by rounding only (ABA in the WORLD convention, see
+:meth:`BatchDynamics.forward_dynamics_batch`). Friction and rotor inertia are
+included as in :meth:`~limbsim.dynamics.rigid_body.RigidBodyDynamics.inverse_dynamics`.
 
 Inside a Dask worker the study already uses every core, one process each, so the
 default is one thread: the gain is the loop moved into C++, not more threads.
@@ -88,7 +89,9 @@ class BatchDynamics:
         Returns
         -------
         (N, n) ndarray
-            Row k equals ``forward_dynamics(Q[k], V[k], T[k])``.
+            Row k is ``forward_dynamics(Q[k], V[k], T[k])`` up to rounding: ``abaInParallel`` runs ABA in
+            Pinocchio's WORLD convention, the per-call method in LOCAL (equal to 1e-12 relative for a
+            well-conditioned M, 6e-11 rad/s² apart on a mass matrix of condition number 1e7).
 
         Raises
         ------
