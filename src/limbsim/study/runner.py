@@ -1,7 +1,7 @@
 """Run a study on Dask and keep every finished point in a Parquet dataset.
 
 The points are cut into fixed batches of ``[study] batch`` consecutive ids; each
-batch is one Dask task (:func:`run_batch`, on any worker) and, once finished, one
+batch is one Dask task (:func:`limbsim.study.tasks.run_batch`, on any worker) and, once finished, one
 Parquet file ``results/batch-<k>.parquet`` written by the client to a temporary
 name and renamed (:func:`limbsim.io.atomic_path`), so a killed client never leaves
 half a file. A row holds the point's id, seed, parameters, metrics, status, error
@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import json
 import os
-import socket
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,9 +37,9 @@ import pyarrow.parquet as pq
 from ..io import atomic_path
 from .description import StudyDescription
 from .design import design_points, point_seed
-from .tasks import evaluate
+from .tasks import run_batch
 
-__all__ = ["run_study", "run_batch", "read_results", "result_schema", "RunReport", "StudyFolderError",
+__all__ = ["run_study", "read_results", "result_schema", "RunReport", "StudyFolderError",
            "TIMING_COLUMNS"]
 
 #: Columns that differ between identical runs (everything else is a pure function of the study).
@@ -65,15 +64,6 @@ class RunReport:
     @property
     def complete(self) -> bool:
         return self.existing + self.computed == self.total
-
-
-def run_batch(task: str, points: list[dict], seeds: list[int]) -> list[dict]:
-    """Evaluate one batch on a worker: :func:`limbsim.study.tasks.evaluate` plus the worker's name."""
-    rows = evaluate(task, points, seeds)
-    worker = f"{socket.gethostname()}:{os.getpid()}"
-    for row in rows:
-        row["worker"] = worker
-    return rows
 
 
 def result_schema(study: StudyDescription, points: list[dict]) -> pa.Schema:
@@ -125,7 +115,7 @@ def _client(scheduler: str | None, workers: int | None):
     if scheduler:
         return Client(scheduler, timeout="30s"), None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40)
+                           dashboard_address=":0", silence_logs=40)
     return Client(cluster), cluster
 
 

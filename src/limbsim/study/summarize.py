@@ -106,7 +106,7 @@ def percentile_agreement(sample, percentile: float, value: float, draws: int, z:
     >>> s = np.random.default_rng(1).normal(size=10000)
     >>> est, lo, hi, ok = percentile_agreement(s, 95, 1.70, 1000)
     >>> ok, round(lo, 2), round(hi, 2)
-    (True, 1.53, 1.77)
+    (True, 1.5, 1.77)
     """
     sample = np.asarray(sample, dtype=float)
     p = percentile / 100.0

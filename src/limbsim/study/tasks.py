@@ -39,13 +39,15 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import os
+import socket
 import time
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-__all__ = ["Input", "Task", "TASKS", "evaluate", "STATUSES"]
+__all__ = ["Input", "Task", "TASKS", "evaluate", "run_batch", "STATUSES"]
 
 #: The status of a point: finished, a simulation that blew up, an exception (its text in ``error``).
 STATUSES = ("ok", "diverged", "error")
@@ -150,6 +152,18 @@ def evaluate(task: "Task | str", points: list[dict], seeds: list[int]) -> list[d
     for row in rows:
         row.setdefault("error", "")
         row["elapsed"] = elapsed
+    return rows
+
+
+def run_batch(task: str, points: list[dict], seeds: list[int]) -> list[dict]:
+    """Evaluate one batch on a Dask worker: :func:`evaluate` plus the worker's host and process id.
+
+    It lives here, not in the runner, so that a worker imports the tasks only (not pyarrow).
+    """
+    rows = evaluate(task, points, seeds)
+    worker = f"{socket.gethostname()}:{os.getpid()}"
+    for row in rows:
+        row["worker"] = worker
     return rows
 
 
