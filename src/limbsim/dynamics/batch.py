@@ -72,8 +72,9 @@ class BatchDynamics:
         >>> tau.shape, bool(np.allclose(tau[3], hand.gravity(Q[3]), rtol=0, atol=1e-12))
         ((5, 9), True)
         """
-        (q, v, a), _ = self._states({"Q": Q, "V": V, "A": A}, threads)
-        tau = np.asarray(pin.rneaInParallel(threads, self._pool(threads), q, v, a)).T.copy()
+        (q, v, a), count = self._states({"Q": Q, "V": V, "A": A}, threads)
+        # reshape: for a one-joint robot Pinocchio returns a vector, not a 1 × N matrix.
+        tau = np.asarray(pin.rneaInParallel(threads, self._pool(threads), q, v, a)).reshape(self.n, count).T.copy()
         # The per-call friction term, added in the same order (bit-for-bit the per-call result).
         return tau + (self.viscous * v.T + self.coulomb * np.sign(v.T)) if self.has_friction else tau
 
@@ -112,4 +113,5 @@ class BatchDynamics:
             return np.array([self.forward_dynamics(q[:, k], v[:, k], tau[:, k]) for k in range(count)])
         if self.has_friction:
             tau = tau - (self.viscous[:, None] * v + self.coulomb[:, None] * np.sign(v))
-        return np.asarray(pin.abaInParallel(threads, self._pool(threads), q, v, np.asfortranarray(tau))).T.copy()
+        qdd = pin.abaInParallel(threads, self._pool(threads), q, v, np.asfortranarray(tau))
+        return np.asarray(qdd).reshape(self.n, count).T.copy()

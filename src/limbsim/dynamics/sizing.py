@@ -117,7 +117,7 @@ def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, sample
         raise ValueError(f"samples must be >= 2, got {samples}")
     t = np.linspace(0.0, duration, int(samples))
     ref = trajectory.evaluate(t)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    tau = robot.inverse_dynamics_batch(ref.q, ref.qd, ref.qdd)   # the per-sample RNEA, in one C++ loop
     diag = np.array([np.diag(robot.mass_matrix(q)) for q in ref.q])
     carried = diag.max(axis=0) - robot.rotor_inertia
     peak_acc = np.abs(ref.qdd).max(axis=0)
