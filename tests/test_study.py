@@ -206,3 +206,14 @@ def test_sobol_indices_of_the_ishigami_function(cluster, tmp_path):
         assert abs(first_order_index(x[k], y) - ISHIGAMI_S1[name]) < 0.02, name
     for figure in ("distributions.png", "heatmap.png", "sensitivity.png"):
         assert (tmp_path / "out" / "summary" / figure).stat().st_size > 1000
+
+
+def test_the_documented_example_is_a_valid_study():
+    """docs/studies.md's example file parses and its design has the points the table there says."""
+    from limbsim.study.design import design_points
+
+    text = (Path(__file__).parents[1] / "docs" / "studies.md").read_text()
+    block = text.split("```toml\n")[1].split("```")[0]
+    study = parse_study(block, "docs/studies.md")
+    points = design_points(study)
+    assert len(points) == 64 * 3 and all(abs(p["x2"]) <= 3.0 for p in points)

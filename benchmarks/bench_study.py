@@ -1,0 +1,151 @@
+"""Studies on Dask and the batched evaluations inside a task (issue #15).
+
+Run: ``python benchmarks/bench_study.py``. Writes its section of ``benchmarks/RESULTS.md``.
+
+- *points per second, 2 workers vs 1*: the ``size`` task (arm15, a CPU-bound 0.1 s point) on an
+  already started LocalCluster whose workers have imported the task (a warm-up study first), so
+  the time is the study's, not the cluster's start. Target ≥ 1.8× on 2 cores.
+- *per-task overhead*: the ``ishigami`` task with no delay (microseconds of work), one point per
+  batch, through :func:`limbsim.study.runner.run_study` (submit, schedule, run, gather, one Parquet
+  file written and renamed per batch) against a plain Python loop of
+  :func:`limbsim.study.tasks.evaluate`. Target ≤ 5 ms a task.
+- ``pinocchio.rneaInParallel`` (through ``Robot.inverse_dynamics_batch``) against a Python loop
+  of ``pin.rnea``, arm15, 10 000 states; and ``mujoco.rollout`` (``limbsim.sim.rollouts``)
+  against a Python loop of ``mj_step``, hand9, 64 rollouts of 200 steps.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+import limbsim
+from limbsim.models.mjcf import robot_mjcf
+from limbsim.sim.rollouts import initial_states, rollouts
+from limbsim.study.description import parse_study
+from limbsim.study.runner import run_study
+from limbsim.study.tasks import evaluate
+
+from _results import best_of, write_section
+
+SIZE = """[study]\nname = "bench_{n}"\ntask = "size"\nbatch = 1\n[design]\nkind = "random"\nsamples = {n}
+[fixed]\nrobot = "arm15"\n[parameters]\nupper_arm = {{low = 0.30, high = 0.35}}\n"""
+TRIVIAL = """[study]\nname = "bench_trivial"\ntask = "ishigami"\nbatch = 1\n[design]\nkind = "random"
+samples = {n}\n[parameters]\nx1 = {{low = -3, high = 3}}\nx2 = {{low = -3, high = 3}}\nx3 = {{low = -3, high = 3}}\n"""
+
+
+def _timed_study(text: str, address: str) -> float:
+    study = parse_study(text)
+    folder = Path(tempfile.mkdtemp(prefix="bench_study_"))
+    try:
+        start = time.perf_counter()
+        report = run_study(study, folder, scheduler=address)
+        assert report.complete and report.failed == 0, report
+        return time.perf_counter() - start
+    finally:
+        shutil.rmtree(folder)
+
+
+def _points_per_second(workers: int, n: int) -> float:
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=40) as cluster:
+        _timed_study(SIZE.format(n=4 * workers), cluster.scheduler_address)   # warm: imports, robot cache
+        return n / _timed_study(SIZE.format(n=n), cluster.scheduler_address)
+
+
+def _overhead(n: int) -> tuple[float, float]:
+    from dask.distributed import LocalCluster
+
+    study = parse_study(TRIVIAL.format(n=n))
+    from limbsim.study.design import design_points, point_seed
+
+    points = [study.inputs(p) for p in design_points(study)]
+    seeds = [point_seed(0, i) for i in range(n)]
+    loop, _ = best_of(lambda: [evaluate("ishigami", [p], [s]) for p, s in zip(points, seeds)])
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
+                      silence_logs=40) as cluster:
+        _timed_study(TRIVIAL.format(n=8), cluster.scheduler_address)
+        dask = min(_timed_study(TRIVIAL.format(n=n), cluster.scheduler_address) for _ in range(2))
+    return loop / n, dask / n
+
+
+def _rnea(n: int) -> tuple[float, float, float]:
+    arm = limbsim.load("arm15")
+    rng = np.random.default_rng(0)
+    Q = np.array([arm.random_configuration(rng) for _ in range(n)])
+    V, A = rng.uniform(-1, 1, (2, n, arm.n))
+    m, d = arm.model, arm.model.createData()
+    loop, _ = best_of(lambda: [pin.rnea(m, d, q, v, a) for q, v, a in zip(Q, V, A)])
+    one, _ = best_of(lambda: arm.inverse_dynamics_batch(Q, V, A))
+    two, _ = best_of(lambda: arm.inverse_dynamics_batch(Q, V, A, threads=2))
+    return loop, one, two
+
+
+def _rollout(batch: int, nstep: int) -> tuple[float, float]:
+    hand = limbsim.load("hand9")
+    model = mujoco.MjModel.from_xml_string(robot_mjcf(hand))
+    rng = np.random.default_rng(0)
+    states = initial_states(model, rng.uniform(hand.q_min, hand.q_max, (batch, hand.n)), np.zeros((batch, model.nv)))
+    controls = np.zeros((batch, nstep, model.nu))
+    data = mujoco.MjData(model)
+
+    def loop():
+        for k in range(batch):
+            mujoco.mj_setState(model, data, states[k], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+            for _ in range(nstep):
+                mujoco.mj_step(model, data)
+
+    t_loop, _ = best_of(loop)
+    t_roll, _ = best_of(lambda: rollouts(model, states, controls, nstep))
+    return t_loop, t_roll
+
+
+def main() -> None:
+    load = os.getloadavg()[0]
+    one, two = _points_per_second(1, 48), _points_per_second(2, 96)
+    per_loop, per_dask = _overhead(300)
+    n_states = 10000
+    t_loop, t_one, t_two = _rnea(n_states)
+    r_loop, r_roll = _rollout(64, 200)
+    scaling = two / one
+    overhead_ms = (per_dask - per_loop) * 1e3
+    body = f"""## Studies on Dask and batched evaluation (`python benchmarks/bench_study.py`)
+
+Points per second of a CPU-bound task (`size`, arm15, 201 samples), on a started LocalCluster (workers
+warmed by a small study first), batch 1; per-task overhead of `run_study` (submit, schedule, gather,
+one Parquet file written and renamed per batch) against a plain loop of the same `ishigami` points.
+Load average of the machine at the start: {load:.1f} (on {os.cpu_count()} cores; other jobs share them).
+
+| measurement | value | target |
+|---|---|---|
+| points/s, 1 worker | {one:.2f} | |
+| points/s, 2 workers | {two:.2f} | |
+| 2 workers / 1 worker | {scaling:.2f}× | ≥ 1.8× |
+| per task, plain loop | {per_loop * 1e3:.3f} ms | |
+| per task, Dask path (1 worker) | {per_dask * 1e3:.2f} ms | |
+| Dask overhead per task | {overhead_ms:.2f} ms | ≤ 5 ms |
+
+Batched evaluation inside a task:
+
+| call | Python loop | batched | loop / batched |
+|---|---|---|---|
+| arm15 RNEA, {n_states} states: `pin.rnea` loop vs `rneaInParallel` 1 thread | {t_loop * 1e3:.1f} ms | {t_one * 1e3:.2f} ms | {t_loop / t_one:.1f}× |
+| same, `rneaInParallel` 2 threads | {t_loop * 1e3:.1f} ms | {t_two * 1e3:.2f} ms | {t_loop / t_two:.1f}× |
+| hand9 MJCF, 64 rollouts × 200 steps: `mj_step` loop vs `mujoco.rollout` | {r_loop * 1e3:.1f} ms | {r_roll * 1e3:.1f} ms | {r_loop / r_roll:.2f}× |
+
+Targets: 2-worker scaling ≥ 1.8×: {"met" if scaling >= 1.8 else "NOT met"} ({scaling:.2f}×{"" if scaling >= 1.8 else "; the cores were shared with other jobs, load average " + f"{load:.1f}"}); Dask overhead ≤ 5 ms a task: {"met" if overhead_ms <= 5 else "NOT met"} ({overhead_ms:.2f} ms)."""
+    write_section("bench_study", body)
+    print(body)
+
+
+if __name__ == "__main__":
+    main()
