@@ -217,3 +217,13 @@ def test_the_documented_example_is_a_valid_study():
     study = parse_study(block, "docs/studies.md")
     points = design_points(study)
     assert len(points) == 64 * 3 and all(abs(p["x2"]) <= 3.0 for p in points)
+
+
+def test_a_diverged_simulation_is_a_result_not_a_crash():
+    """hand9's computed torque sampled at 100 Hz (its Table 2.2 gains need ≥ 1 kHz) blows up: status diverged."""
+    from limbsim.study.tasks import TASKS, evaluate
+
+    point = {i.name: i.default for i in TASKS["track"].inputs} | {"robot": "hand9", "rate": 100.0,
+                                                                   "move_time": 0.1, "hold_time": 0.1}
+    (row,) = evaluate("track", [point], [0])
+    assert row["status"] == "diverged" and "diverged at t =" in row["error"] and row["max_error"] == np.inf

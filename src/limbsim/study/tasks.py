@@ -42,6 +42,7 @@ import math
 import os
 import socket
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Callable
 
@@ -231,8 +232,11 @@ def _track(p: dict, seed: int) -> dict:
     controller = dataclasses.replace(setup, kp=setup.kp * p["kp_scale"], kv=setup.kv * p["kv_scale"]
                                      ).controller(p["controller"], nominal)
     try:
-        result = simulate(plant, controller, setup.trajectory(start, p["move_time"], p["hold_time"]), duration,
-                          control_rate=p["rate"])
+        # A diverging state overflows on its way to the divergence check: that is the result, not a warning.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            result = simulate(plant, controller, setup.trajectory(start, p["move_time"], p["hold_time"]), duration,
+                              control_rate=p["rate"])
     except SimulationDiverged as exc:
         return {"status": "diverged", "error": str(exc), "max_error": math.inf, "rms_error": math.inf,
                 "final_error": math.inf, "peak_torque": math.inf}
