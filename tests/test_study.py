@@ -227,3 +227,12 @@ def test_a_diverged_simulation_is_a_result_not_a_crash():
                                                                    "move_time": 0.1, "hold_time": 0.1}
     (row,) = evaluate("track", [point], [0])
     assert row["status"] == "diverged" and "diverged at t =" in row["error"] and row["max_error"] == np.inf
+
+
+def test_the_shipped_studies_are_valid():
+    from limbsim.study.description import read_study
+    from limbsim.study.design import design_points
+
+    folder = Path(__file__).parents[1] / "studies"
+    counts = {read_study(p).name: len(design_points(read_study(p))) for p in folder.glob("*.toml")}
+    assert counts == {"arm15_population_sizing": 1024, "hand9_grip_robustness": 18, "cdmit_hinf_monte_carlo": 10000}
