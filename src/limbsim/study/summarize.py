@@ -303,17 +303,18 @@ def _sensitivity(out: Path, cols, ok, metrics, params, meta, rows_total: int) ->
             s1[a, b] = first_order_index(cols[p][use], y[use])
             rows.append([m, p, _g(s1[a, b])])
     table = _write_csv(out / "sensitivity.csv", header, rows)
-    fig, ax = plt.subplots(figsize=(1.0 * len(params) + 3, 0.35 * len(metrics) + 2))
+    fig, ax = plt.subplots(figsize=(max(1.0 * len(params) + 4, 8), 0.35 * len(metrics) + 2))
     im = ax.imshow(s1, vmin=0, vmax=1, cmap="magma_r", aspect="auto")
     for a in range(len(metrics)):
         for b in range(len(params)):
-            if np.isfinite(s1[a, b]):
-                ax.text(b, a, f"{s1[a, b]:.2f}", ha="center", va="center", fontsize=6)
+            if np.isfinite(s1[a, b]):   # light text on the dark (large) cells
+                ax.text(b, a, f"{s1[a, b]:.2f}", ha="center", va="center", fontsize=6,
+                        color="w" if s1[a, b] > 0.6 else "k")
     ax.set_xticks(range(len(params)), params, rotation=45, fontsize=7)
     ax.set_yticks(range(len(metrics)), metrics, fontsize=7)
     fig.colorbar(im, ax=ax, label="first-order Sobol index S1")
     how = "SALib, Saltelli design" if saltelli else "ANOVA ω² estimator (docs/studies.md)"
-    ax.set_title(f"{meta['name']}: first-order Sobol indices ({how})", fontsize=9)
+    ax.set_title(f"{meta['name']}: first-order Sobol indices\n({how})", fontsize=9)
     return [table, _save(fig, out / "sensitivity.png")]
 
 
