@@ -172,15 +172,15 @@ def run_study(study: StudyDescription, out: str | Path, scheduler: str | None = 
                                    [point_seed(study.seed, i) for i in ids], pure=False,
                                    key=f"limbsim-study-{study.digest[:12]}-{b}")
             futures[future] = b
-        for future in as_completed(list(futures)):
+        # with_results: the results come back in the background, not one blocking round trip per batch.
+        for future, rows in as_completed(list(futures), with_results=True, raise_errors=False):
             b = futures.pop(future)
-            try:
-                rows = future.result()
-            except Exception as exc:  # noqa: BLE001 - a batch the cluster gave up on (KilledWorker, …)
+            if future.status != "finished":   # a batch the cluster gave up on (KilledWorker, cancelled, …)
+                exc = future.exception() if future.status == "error" else rows
                 report.lost.append(f"batch {b}: {type(exc).__name__}: {exc}")
-                continue
-            finally:
                 future.release()
+                continue
+            future.release()
             _write_batch(out, b, batches[b], points, study, rows, schema)
             report.computed += len(rows)
             report.failed += sum(r["status"] != "ok" for r in rows)

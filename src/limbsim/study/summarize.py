@@ -249,7 +249,9 @@ def _heatmap(out: Path, cols, ok, metrics, heat, name: str) -> Path:
         ax.set_xlabel(heat[0], fontsize=7)
         ax.set_ylabel(heat[1], fontsize=7)
         ax.set_title(f"mean {m}", fontsize=8)
-        fig.colorbar(im, ax=ax, shrink=0.8).ax.tick_params(labelsize=6)
+        bar = fig.colorbar(im, ax=ax, shrink=0.8)
+        bar.ax.tick_params(labelsize=6)
+        bar.ax.yaxis.get_major_formatter().set_useOffset(False)   # an offset label overlapped the next panel
     fig.suptitle(f"{name}: mean of each metric over {heat[0]} × {heat[1]} (blank: no ok point)", fontsize=9)
     return _save(fig, out / "heatmap.png")
 
