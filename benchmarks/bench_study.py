@@ -75,19 +75,34 @@ def _overhead(n: int) -> tuple[float, float]:
                       silence_logs=40) as cluster:
         _timed_study(TRIVIAL.format(n=8), cluster.scheduler_address)
         dask = min(_timed_study(TRIVIAL.format(n=n), cluster.scheduler_address) for _ in range(2))
-    return loop / n, dask / n
+        raw = min(_raw_dask(cluster, n) for _ in range(2))
+    return loop / n, dask / n, raw / n
 
 
-def _rnea(n: int) -> tuple[float, float, float]:
+def _raw_dask(cluster, n: int) -> float:
+    """Dask alone: submit n identity tasks and take them with their results as they complete."""
+    from dask.distributed import Client, as_completed
+
+    with Client(cluster) as client:
+        start = time.perf_counter()
+        for _ in as_completed([client.submit(int, i, pure=False) for i in range(n)], with_results=True):
+            pass
+        return time.perf_counter() - start
+
+
+def _rnea(n: int) -> tuple[float, float, float, float]:
     arm = limbsim.load("arm15")
     rng = np.random.default_rng(0)
     Q = np.array([arm.random_configuration(rng) for _ in range(n)])
     V, A = rng.uniform(-1, 1, (2, n, arm.n))
     m, d = arm.model, arm.model.createData()
     loop, _ = best_of(lambda: [pin.rnea(m, d, q, v, a) for q, v, a in zip(Q, V, A)])
+    pool = pin.ModelPool(m, 1)
+    cols = [np.asfortranarray(x.T) for x in (Q, V, A)]
+    raw, _ = best_of(lambda: pin.rneaInParallel(1, pool, *cols))
     one, _ = best_of(lambda: arm.inverse_dynamics_batch(Q, V, A))
     two, _ = best_of(lambda: arm.inverse_dynamics_batch(Q, V, A, threads=2))
-    return loop, one, two
+    return loop, raw, one, two
 
 
 def _rollout(batch: int, nstep: int) -> tuple[float, float]:
@@ -112,9 +127,9 @@ def _rollout(batch: int, nstep: int) -> tuple[float, float]:
 def main() -> None:
     load = os.getloadavg()[0]
     one, two = _points_per_second(1, 48), _points_per_second(2, 96)
-    per_loop, per_dask = _overhead(300)
+    per_loop, per_dask, per_raw = _overhead(300)
     n_states = 10000
-    t_loop, t_one, t_two = _rnea(n_states)
+    t_loop, t_raw, t_one, t_two = _rnea(n_states)
     r_loop, r_roll = _rollout(64, 200)
     scaling = two / one
     overhead_ms = (per_dask - per_loop) * 1e3
@@ -133,13 +148,15 @@ Load average of the machine at the start: {load:.1f} (on {os.cpu_count()} cores;
 | per task, plain loop | {per_loop * 1e3:.3f} ms | |
 | per task, Dask path (1 worker) | {per_dask * 1e3:.2f} ms | |
 | Dask overhead per task | {overhead_ms:.2f} ms | ≤ 5 ms |
+| of which Dask alone (identity tasks, submit + `as_completed` with results) | {per_raw * 1e3:.2f} ms | |
 
 Batched evaluation inside a task:
 
 | call | Python loop | batched | loop / batched |
 |---|---|---|---|
-| arm15 RNEA, {n_states} states: `pin.rnea` loop vs `rneaInParallel` 1 thread | {t_loop * 1e3:.1f} ms | {t_one * 1e3:.2f} ms | {t_loop / t_one:.1f}× |
-| same, `rneaInParallel` 2 threads | {t_loop * 1e3:.1f} ms | {t_two * 1e3:.2f} ms | {t_loop / t_two:.1f}× |
+| arm15 RNEA, {n_states} states: `pin.rnea` loop vs raw `pin.rneaInParallel`, 1 thread | {t_loop * 1e3:.1f} ms | {t_raw * 1e3:.2f} ms | {t_loop / t_raw:.2f}× |
+| same, `Robot.inverse_dynamics_batch` (1 thread) | {t_loop * 1e3:.1f} ms | {t_one * 1e3:.2f} ms | {t_loop / t_one:.2f}× |
+| same, 2 threads | {t_loop * 1e3:.1f} ms | {t_two * 1e3:.2f} ms | {t_loop / t_two:.2f}× |
 | hand9 MJCF, 64 rollouts × 200 steps: `mj_step` loop vs `mujoco.rollout` | {r_loop * 1e3:.1f} ms | {r_roll * 1e3:.1f} ms | {r_loop / r_roll:.2f}× |
 
 Targets: 2-worker scaling ≥ 1.8×: {"met" if scaling >= 1.8 else "NOT met"} ({scaling:.2f}×{"" if scaling >= 1.8 else "; the cores were shared with other jobs, load average " + f"{load:.1f}"}); Dask overhead ≤ 5 ms a task: {"met" if overhead_ms <= 5 else "NOT met"} ({overhead_ms:.2f} ms)."""
