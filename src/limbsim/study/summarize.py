@@ -215,6 +215,7 @@ def _distributions(out: Path, cols, ok, metrics, name: str) -> Path:
                 ax.axvline(q, color="k", lw=0.8, ls="--")
         ax.set_title(f"{m} (n = {v.size})", fontsize=8)
         ax.tick_params(labelsize=7)
+        ax.ticklabel_format(axis="x", useOffset=False)   # nearly constant metrics: values, not 1e-13 + offset
     fig.suptitle(f"{name}: distributions over the ok points (dashed: 5/50/95 %)", fontsize=9)
     return _save(fig, out / "distributions.png")
 
