@@ -55,7 +55,7 @@ def cluster():
     """One LocalCluster of two single-threaded worker processes for the in-process runs."""
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=40) as c:
         yield c
 
