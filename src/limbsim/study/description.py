@@ -193,8 +193,7 @@ def parse_study(text: str, source: str = "<string>") -> StudyDescription:
     kind = design.get("kind", "grid")
     if kind not in DESIGNS:
         fail("[design] kind", f"must be one of {', '.join(DESIGNS)}, got {_shown(kind)}")
-    samples = _integer(design, "samples", 0 if kind == "grid" else None, 1, LIMITS["samples"],
-                       "[design] samples", fail) if kind != "grid" else 0
+    samples = 0 if kind == "grid" else _integer(design, "samples", None, 1, LIMITS["samples"], "[design] samples", fail)
     if kind == "grid" and "samples" in design:
         fail("[design] samples", "a grid has no samples: its points are the product of the parameters' values")
     if kind in ("sobol", "saltelli") and samples and samples & (samples - 1):
