@@ -123,16 +123,18 @@ def test_killed_worker_every_point_finishes_once(cluster, reference_run, tmp_pat
 
 
 def test_sigint_then_rerun_completes_only_the_missing_points(cluster, reference_run, tmp_path):
-    study, reference = reference_run
-    path = _study(tmp_path, FAULT_STUDY)
+    _, reference = reference_run
+    # Slower points than the other tests: a window of 7 s in which to interrupt, even on a loaded machine.
+    path = _study(tmp_path, FAULT_STUDY.replace("delay = 0.1", "delay = 0.3"))
+    study = parse_study(path.read_text())
     out = tmp_path / "out"
     proc = subprocess.Popen([*LIMBSIM, "study", str(path), "--out", str(out), "--workers", "1"],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             env=os.environ | {"COLUMNS": "200"})
     try:
         deadline = time.monotonic() + 120
-        while len(list((out / "results").glob("batch-*.parquet"))) < 4 and time.monotonic() < deadline:
-            time.sleep(0.1)
+        while len(list((out / "results").glob("batch-*.parquet"))) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
         proc.send_signal(signal.SIGINT)
         output = proc.communicate(timeout=60)[0]
     finally:
@@ -140,11 +142,11 @@ def test_sigint_then_rerun_completes_only_the_missing_points(cluster, reference_
     assert proc.returncode == 130, output
     assert "run the same command to resume" in output
     saved = {p.name: p.stat().st_mtime_ns for p in (out / "results").glob("batch-*.parquet")}
-    assert 4 <= len(saved) < 24, output
+    assert 3 <= len(saved) < 24, output
     report = run_study(study, out, scheduler=cluster.scheduler_address)
     assert report.existing == len(saved) and report.computed == 24 - len(saved)
     assert all((out / "results" / name).stat().st_mtime_ns == t for name, t in saved.items())
-    assert _table(out) == reference    # also the determinism check: a second run, identical table
+    assert _table(out) == reference    # also the determinism check: another run, identical table
 
 
 def _free_port() -> int:
