@@ -171,7 +171,11 @@ def test_a_separately_started_cluster_runs_a_study_through_scheduler(reference_r
             procs.append(subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
                                            "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"],
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
-        path = _study(tmp_path, FAULT_STUDY.replace("delay = 0.1", "delay = 0.0"))
+        from dask.distributed import Client
+
+        with Client(address, timeout="60s") as client:   # both workers in before the study, so both take part
+            client.wait_for_workers(2, timeout=120)
+        path = _study(tmp_path, FAULT_STUDY.replace("delay = 0.1", "delay = 0.05"))
         result = CliRunner().invoke(app, ["study", str(path), "--out", str(tmp_path / "out"), "--scheduler", address])
         assert result.exit_code == 0, result.output
         assert "24 points computed" in result.output
