@@ -2,7 +2,8 @@
 
 Run: ``python benchmarks/bench_study.py``. Writes its section of ``benchmarks/RESULTS.md``.
 
-- *points per second, 2 workers vs 1*: the ``size`` task (arm15, a CPU-bound 0.1 s point) on an
+- *points per second, 2 workers vs 1*: the ``size`` task (arm15, a CPU-bound ~40 ms point, 8 points
+  a task so that the client and scheduler, which share the 2 cores, are not what is measured) on an
   already started LocalCluster whose workers have imported the task (a warm-up study first), so
   the time is the study's, not the cluster's start. Target ≥ 1.8× on 2 cores.
 - *per-task overhead*: the ``ishigami`` task with no delay (microseconds of work), one point per
@@ -35,7 +36,7 @@ from limbsim.study.tasks import evaluate
 
 from _results import best_of, write_section
 
-SIZE = """[study]\nname = "bench_{n}"\ntask = "size"\nbatch = 1\n[design]\nkind = "random"\nsamples = {n}
+SIZE = """[study]\nname = "bench_{n}"\ntask = "size"\nbatch = 8\n[design]\nkind = "random"\nsamples = {n}
 [fixed]\nrobot = "arm15"\n[parameters]\nupper_arm = {{low = 0.30, high = 0.35}}\n"""
 TRIVIAL = """[study]\nname = "bench_trivial"\ntask = "ishigami"\nbatch = 1\n[design]\nkind = "random"
 samples = {n}\n[parameters]\nx1 = {{low = -3, high = 3}}\nx2 = {{low = -3, high = 3}}\nx3 = {{low = -3, high = 3}}\n"""
@@ -53,13 +54,19 @@ def _timed_study(text: str, address: str) -> float:
         shutil.rmtree(folder)
 
 
-def _points_per_second(workers: int, n: int) -> float:
+def _points_per_second(n: int, repeat: int = 3) -> tuple[float, float]:
+    """Best-of-`repeat` points/s with 1 and with 2 workers, the runs alternated so both see the same load."""
     from dask.distributed import LocalCluster
 
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                      silence_logs=40) as cluster:
-        _timed_study(SIZE.format(n=4 * workers), cluster.scheduler_address)   # warm: imports, robot cache
-        return n / _timed_study(SIZE.format(n=n), cluster.scheduler_address)
+    options = dict(threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40)
+    with LocalCluster(n_workers=1, **options) as one, LocalCluster(n_workers=2, **options) as two:
+        for cluster in (one, two):
+            _timed_study(SIZE.format(n=32), cluster.scheduler_address)   # warm: imports, robot cache
+        best = {1: 0.0, 2: 0.0}
+        for _ in range(repeat):
+            for workers, cluster in ((1, one), (2, two)):
+                best[workers] = max(best[workers], n / _timed_study(SIZE.format(n=n), cluster.scheduler_address))
+    return best[1], best[2]
 
 
 def _overhead(n: int) -> tuple[float, float]:
@@ -126,7 +133,7 @@ def _rollout(batch: int, nstep: int) -> tuple[float, float]:
 
 def main() -> None:
     load = os.getloadavg()[0]
-    one, two = _points_per_second(1, 48), _points_per_second(2, 96)
+    one, two = _points_per_second(128)
     per_loop, per_dask, per_raw = _overhead(300)
     n_states = 10000
     t_loop, t_raw, t_one, t_two = _rnea(n_states)
@@ -136,7 +143,7 @@ def main() -> None:
     body = f"""## Studies on Dask and batched evaluation (`python benchmarks/bench_study.py`)
 
 Points per second of a CPU-bound task (`size`, arm15, 201 samples), on a started LocalCluster (workers
-warmed by a small study first), batch 1; per-task overhead of `run_study` (submit, schedule, gather,
+warmed by a small study first), 8 points a task, best of 3 runs alternating 1 and 2 workers; per-task overhead of `run_study` (submit, schedule, gather,
 one Parquet file written and renamed per batch) against a plain loop of the same `ishigami` points.
 Load average of the machine at the start: {load:.1f} (on {os.cpu_count()} cores; other jobs share them).
 
