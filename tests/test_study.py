@@ -242,3 +242,15 @@ def test_the_shipped_studies_are_valid():
     folder = Path(__file__).parents[1] / "studies"
     counts = {read_study(p).name: len(design_points(read_study(p))) for p in folder.glob("*.toml")}
     assert counts == {"arm15_population_sizing": 1024, "hand9_grip_robustness": 18, "cdmit_hinf_monte_carlo": 10000}
+
+
+def test_replicates_repeat_a_point_with_other_seeds():
+    from limbsim.study.design import design_points, point_seed
+    from limbsim.study.tasks import evaluate
+
+    study = parse_study('[study]\nname = "r"\ntask = "ishigami"\n[fixed]\nx1 = 1.0\nx2 = 1.0\nx3 = 1.0\n'
+                        'noise = 1.0\n[parameters]\nreplicate = {values = [0, 1, 2]}')
+    points = [study.inputs(p) for p in design_points(study)]
+    ys = [row["y"] for row in evaluate("ishigami", points, [point_seed(0, i) for i in range(3)])]
+    assert len(set(ys)) == 3 and ys == [row["y"] for row in evaluate("ishigami", points, [point_seed(0, i)
+                                                                                          for i in range(3)])]

@@ -158,7 +158,7 @@ def parse_study(text: str, source: str = "<string>") -> StudyDescription:
     Traceback (most recent call last):
     ...
     limbsim.study.description.StudyFileError: <string>: 2 problem(s) in study description:
-      - [parameters] 'x9': not an input of task 'ishigami'; inputs are x1, x2, x3, a, b, noise, delay
+      - [parameters] 'x9': not an input of task 'ishigami'; inputs are x1, x2, x3, a, b, noise, delay, replicate
       - [fixed]/[parameters]: task 'ishigami' needs x1, x2, x3
     """
     problems: list[str] = []

@@ -405,7 +405,9 @@ def _tasks() -> dict[str, Task]:
             Input("iterations", "excitation optimiser evaluations", 50, 1, 10000)),
             _floats("validation_error", "condition", "widest_interval"), _per_point(_identify)),
     ]
-    return {t.name: t for t in tasks}
+    # Every task takes `replicate`: varied over values it repeats each point with other seeds (seed studies).
+    replicate = Input("replicate", "replicate index: the same inputs again, with the point's own seed", 0, 0, 1e6)
+    return {t.name: dataclasses.replace(t, inputs=t.inputs + (replicate,)) for t in tasks}
 
 
 #: The tasks a study may name, by name.
