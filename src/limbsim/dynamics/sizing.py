@@ -84,7 +84,7 @@ def sampled_torques(robot: Robot, trajectory: Trajectory, duration: float, sampl
         raise ValueError(f"samples must be >= 2, got {samples}")
     t = np.linspace(0.0, duration, int(samples))
     ref = trajectory.evaluate(t)
-    return t, ref, np.array([robot.inverse_dynamics(q, qd, qdd) for q, qd, qdd in zip(ref.q, ref.qd, ref.qdd)])
+    return t, ref, robot.inverse_dynamics_batch(ref.q, ref.qd, ref.qdd)   # the per-sample RNEA, in one C++ loop
 
 
 def size_actuators(robot: Robot, trajectory: Trajectory, duration: float, samples: int = 1001,
