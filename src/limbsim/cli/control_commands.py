@@ -64,7 +64,15 @@ def track(
     setup = position_setup(r)
     start = np.clip(r.q_zero, r.q_min, r.q_max)
     trajectory = setup.trajectory(start, move_time, duration - move_time)
-    ctrl = setup.controller(controller, r, law=law)
+    model = None
+    if rate > 0 and controller == "ctc":
+        uncompensated = _warn_coulomb_per_period(r, start, 1.0 / rate, tolerance)
+        if uncompensated:   # their compensation would make the loop diverge (sampled_friction)
+            from ..dynamics.sampled_friction import without_friction
+            from ..robot import Robot
+
+            model = Robot(without_friction(r.description, uncompensated, coulomb_only=True))
+    ctrl = setup.controller(controller, r, model=model, law=law)
     layer = None
     if drive != "torque":
         try:
@@ -74,8 +82,6 @@ def track(
         ctrl = DriveCommand(ctrl, layer)
     with output_errors("--out", out):  # before simulating: a bad --out should not cost the whole run
         out.mkdir(parents=True, exist_ok=True)
-    if rate > 0 and controller == "ctc":
-        _warn_coulomb_per_period(r, start, 1.0 / rate, tolerance)
     console.print(f"{r.name}: {controller} ({setup.source}), {duration:g} s at "
                   f"{'continuous control' if rate == 0 else f'{rate:g} Hz'}, integrator {integrator}")
     with progress_bar() as bar:
@@ -117,21 +123,28 @@ def track(
     console.print("wrote " + ", ".join(str(f) for f in files))
 
 
-def _warn_coulomb_per_period(r, q: np.ndarray, period: float, tolerance: float) -> None:
-    """Warn, naming the joints, when a sampled loop cannot compensate a joint's Coulomb friction.
+def _warn_coulomb_per_period(r, q: np.ndarray, period: float, tolerance: float) -> list[str]:
+    """Warn, naming the joints, when a sampled loop cannot compensate a joint's Coulomb friction; their names.
 
     Compensation held over a period T that mismatches the plant's friction (a stick/slip change
     inside the period) leaves up to F̂c uncompensated for T, which moves joint j by
-    ``½ F̂c T² (A⁻¹)_jj`` [rad]; beyond `tolerance` that kick dominates the tracking error.
+    ``½ F̂c T² (A⁻¹)_jj`` [rad] (:func:`~limbsim.dynamics.sampled_friction.coulomb_kick`); beyond
+    `tolerance` that kick dominates the tracking error, and at a large fraction of a radian it makes
+    the loop diverge, so ``track`` leaves those joints' Coulomb friction uncompensated.
     """
-    kick = 0.5 * r.coulomb * period**2 * np.diag(np.linalg.inv(r.mass_matrix(q)))
-    bad = [f"{name} ({k:.3g})" for name, k in zip(r.joint_names, kick) if k > tolerance]
+    from ..dynamics.sampled_friction import coulomb_kick
+
+    kick = coulomb_kick(r, q, period)
+    bad = [(name, k) for name, k in zip(r.joint_names, kick) if k > tolerance]
     if bad:
         console.print(Text.assemble(
             ("warning: Coulomb friction too large for this control rate", "bold red"),
-            f": one period of mis-compensation, ½ F̂c T² (A⁻¹)_jj, moves {plain(', '.join(bad))} rad "
-            f"(> {tolerance:g}); expect these joints to miss their set-points (raise --rate, or check "
-            "the description's coulomb and inertia)"))
+            f": one period of mis-compensation, ½ F̂c T² (A⁻¹)_jj, moves "
+            f"{plain(', '.join(f'{name} ({k:.3g})' for name, k in bad))} rad (> {tolerance:g}); the controller "
+            "does not compensate these joints' Coulomb friction (sampled, it would make the loop diverge), so "
+            "expect them to stick short of their set-points (raise --rate, or check the description's coulomb "
+            "and inertia: limbsim import --friction drop)"))
+    return [name for name, _ in bad]
 
 
 def _reach_status(joint_names: list[str], final_error: np.ndarray, tolerance: float) -> Text:

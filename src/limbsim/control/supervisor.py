@@ -205,6 +205,9 @@ class GraspSupervisor(Controller):
         Time-varying normal-force target per finger [N] (the user's intent): the
         rise aims at its value when gripping starts, and while holding the target
         is ``force_target(t)`` at every tick. Default None: ``plan.force`` (seed 000).
+    grip : Grip, optional
+        A grip that is not in the hand's section (one planned for an object,
+        :mod:`limbsim.sim.opposition`); default the hand's grip ``plan.grip``.
 
     Attributes
     ----------
@@ -235,7 +238,7 @@ class GraspSupervisor(Controller):
     stateful = True
 
     def __init__(self, model: Robot, sensor: Sensor, plan: GraspPlan, position: ComputedTorque | None = None,
-                 q_start=None, force_target=None):
+                 q_start=None, force_target=None, grip=None):
         super().__init__(model.n, None)
         self.model, self.sensor, self.plan = model, sensor, plan
         if force_target is not None and not callable(force_target):
@@ -249,7 +252,8 @@ class GraspSupervisor(Controller):
                                model.q_min, model.q_max)
         self.q_open = np.clip(model.q_zero, model.q_min, model.q_max)
         hand = hand_of(model)
-        grip = hand.grasp_grip if plan.grip is None else hand.grip(plan.grip)
+        if grip is None:
+            grip = hand.grasp_grip if plan.grip is None else hand.grip(plan.grip)
         self.grip, self.fingers = grip.name, grip.fingers
         self.q_grip = np.clip(grip.q(model.joint_names), model.q_min, model.q_max)
         self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)

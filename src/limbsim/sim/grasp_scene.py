@@ -55,11 +55,12 @@ from scipy.spatial.transform import Rotation
 from ..control.computed_torque import ComputedTorque
 from ..control.supervisor import GraspPlan, GraspSupervisor
 from ..control.trajectory import rest_to_rest
-from ..models.hand import hand_of
+from ..models.hand import Grip, hand_of
 from ..models.mjcf import Mount, SceneObject, robot_mjcf
 from ..robot import Robot
 from .mujoco_scenes import GRASP_SETTINGS, Scene, with_gravity
 from .mujoco_sim import CoSimulation, ContactForceSensor, MujocoPlant, Record
+from .opposition import CLOSE_AT, Opposition, opposition_grips
 
 __all__ = ["OBJECT_SHAPES", "grasp_scene", "GraspScene", "OMEGA"]
 
@@ -259,46 +260,36 @@ def _palm_plate(robot, hand, grip, q_open, roots, along, approach, axis, size) -
     return SceneObject("palm", "box", half, pos=tuple(centre), euler=tuple(euler), rgba=(0.4, 0.4, 0.45, 1))
 
 
-def _best_place(model, plant, hand, grip, q_open, q_pre, q_close, start, approach, along, axis, size,
-                standoff) -> np.ndarray:
-    """The object centre (hand world coordinates) that the most gripping fingers touch as they close.
+class _Probe:
+    """Kinematic trials of a grasp in the scene's MuJoCo model: the object is moved by its free joint (in a scene
+    built without the post), the hand by its joints, and the contacts are read without stepping."""
 
-    Candidates lie on a 5 mm grid in the plane of the approach and the fingers, on the palm side of
-    `start`; one is kept if the hand clears the object all along the carriage's approach (which
-    moves the hand `standoff` while it pre-shapes); its score is the number of
-    gripping fingers whose links reach the object within 80 % of the closing motion (q_pre → q_close,
-    8 steps); places where all of them reach it and the pushes of their first touches can cancel
-    (:func:`_balance`, force closure: opposition) come first; then the nearer to the palm (`start`) the
-    better. Kinematic only: the object is moved by its
-    free joint in a scene without the post.
-    """
-    u = along - (along @ approach) * approach
-    u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.cross(axis, approach)
-    reach = float(np.abs(_finger_points(plant.robot, hand, q_close) - start).max()) + size
-    steps = np.arange(0.0, reach + 1e-9, 0.005)
-    obj = model.body("object").id
-    adr = model.jnt_qposadr[model.body_jntadr[obj]]
-    fingers = [{model.body(j).id for j in hand.finger(name).joints} for name in grip.fingers]
-    palm = {model.body("mount").id}
-    # Fingers the grip leaves open must clear the object too (-2 below).
-    others = {model.body(j).id for f in hand.fingers for j in f.joints} - set().union(*fingers)
-    # A finger must reach the object by 80 % of its closing motion: the last of it is the grip's margin.
-    path = [q_pre + s * (q_close - q_pre) for s in np.linspace(0.0, 0.8, 9)]
-    data = plant.data
+    def __init__(self, model, plant, hand, grip):
+        self.model, self.plant, self.data, self.hand = model, plant, plant.data, hand
+        self.obj = model.body("object").id
+        self.adr = model.jnt_qposadr[model.body_jntadr[self.obj]]
+        self.fingers = [{model.body(j).id for j in hand.finger(name).joints} for name in grip.fingers]
+        self.palm = {model.body("mount").id}
+        # Fingers the grip leaves open must clear the object too (-2 below).
+        self.others = {model.body(j).id for f in hand.fingers for j in f.joints} - set().union(*self.fingers)
 
-    def touched(q, centre, normals=None) -> set:
-        data.qpos[plant.full_qpos_index] = plant.robot.full_configuration(q)
+    def touched(self, q, centre, normals=None) -> set:
+        """Gripping fingers (indices), the palm (-1) and other fingers (-2) that touch the object at `centre`
+        (hand world coordinates) with the hand at `q`; each finger's first push on the object into `normals`."""
+        model, data, obj = self.model, self.data, self.obj
+        data.qpos[self.plant.full_qpos_index] = self.plant.robot.full_configuration(q)
         mujoco.mj_kinematics(model, data)
         mount = data.body("mount")
-        data.qpos[adr:adr + 3] = mount.xpos + mount.xmat.reshape(3, 3) @ centre
+        data.qpos[self.adr:self.adr + 3] = mount.xpos + mount.xmat.reshape(3, 3) @ centre
         mujoco.mj_forward(model, data)
         out = set()
         for c in data.contact[:data.ncon]:
             pair = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
             if obj in pair and c.dist < 0:
                 other = (pair - {obj}).pop()
-                hit = {k for k, group in enumerate(fingers) if other in group} | ({-1} if other in palm else set())
-                out |= hit | ({-2} if other in others else set())
+                hit = {k for k, group in enumerate(self.fingers) if other in group} | (
+                    {-1} if other in self.palm else set())
+                out |= hit | ({-2} if other in self.others else set())
                 if normals is not None:
                     # MuJoCo's contact normal points from geom1 to geom2: the push on the object is along it
                     # when the object is geom2.
@@ -307,30 +298,104 @@ def _best_place(model, plant, hand, grip, q_open, q_pre, q_close, start, approac
                         normals.setdefault(k, push)
         return out
 
-    best, best_score = None, (False, -1, 0.0)
+    def trial(self, centre, q_open, q_pre, path, standoff, approach) -> tuple[bool, set, dict]:
+        """Whether the hand clears the object at `centre` all along the carriage's approach, what touches it along
+        `path` (postures of the closing motion: gripping fingers, palm -1, other fingers -2, as
+        :meth:`touched`), and the first pushes."""
+        # The carriage and the pre-shape follow the same quintic: at fraction s of the approach the
+        # hand is at q_open + s (q_pre − q_open), the object (1 − s) · standoff farther along it.
+        if any(self.touched(q_open + s * (q_pre - q_open), centre + (1 - s) * standoff * approach)
+               for s in np.linspace(0.0, 1.0, 5)):
+            return False, set(), {}
+        reached, normals = set(), {}
+        for q in path:
+            reached |= self.touched(q, centre, normals)
+        return True, reached, normals
+
+
+def _best_place(probe, q_open, q_pre, q_close, start, approach, along, axis, size,
+                standoff) -> tuple[np.ndarray, bool]:
+    """The object centre (hand world coordinates) that the most gripping fingers touch as they close, and whether
+    their first touches there oppose each other.
+
+    Candidates lie on a 5 mm grid in the plane of the approach and the fingers, on the palm side of
+    `start`; one is kept if the hand clears the object all along the carriage's approach (which
+    moves the hand `standoff` while it pre-shapes); its score is the number of
+    gripping fingers whose links reach the object within 80 % of the closing motion (q_pre → q_close,
+    8 steps); places where all of them reach it and the pushes of their first touches can cancel
+    (:func:`_balance`, force closure: opposition) come first; then the nearer to the palm (`start`) the
+    better. Kinematic only (:class:`_Probe`).
+    """
+    u = along - (along @ approach) * approach
+    u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.cross(axis, approach)
+    reach = float(np.abs(_finger_points(probe.plant.robot, probe.hand, q_close) - start).max()) + size
+    steps = np.arange(0.0, reach + 1e-9, 0.005)
+    # A finger must reach the object by 80 % of its closing motion: the last of it is the grip's margin.
+    path = [q_pre + s * (q_close - q_pre) for s in np.linspace(0.0, 0.8, 9)][1:]
+    best, best_score, best_normals = None, (False, -1, 0.0), {}
     for a in steps:
         for b in np.concatenate([-steps[::-1], steps[1:]]):
             centre = start + a * approach + b * u
-            # The carriage and the pre-shape follow the same quintic: at fraction s of the approach the
-            # hand is at q_open + s (q_pre − q_open), the object (1 − s) · standoff farther along it.
-            if any(touched(q_open + s * (q_pre - q_open), centre + (1 - s) * standoff * approach)
-                   for s in np.linspace(0.0, 1.0, 5)):
+            clear, reached, normals = probe.trial(centre, q_open, q_pre, path, standoff, approach)
+            if not clear:
                 continue
-            reached, normals = set(), {}
-            for q in path[1:]:
-                reached |= touched(q, centre, normals) - {-1, -2}
+            reached -= {-1, -2}
             # A finger stops where it first touches; the grasp can hold only if those pushes (and the palm's)
             # can cancel: without opposition the released object is pushed out of the hand.
-            balanced = len(reached) == len(fingers) and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE
+            balanced = (len(reached) == len(probe.fingers)
+                        and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE)
             score = (balanced, len(reached), -float(np.hypot(a, b)))
             if score > best_score:
-                best, best_score = centre, score
+                best, best_score, best_normals = centre, score, normals
         if best_score[0] and -best_score[2] <= a:  # no nearer place is left to try
             break
     if best is None or best_score[1] == 0:
         raise ValueError(f"object: no place in front of the palm where a {2 * size * 1e3:g} mm object clears the "
                          "open fingers and the closing fingers reach it")
-    return best
+    return best, best_score[0] and _equal_balance(best_normals) <= BALANCE_TOLERANCE
+
+
+def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approach, standoff,
+                      preshape) -> Opposition | None:
+    """The first two-tip opposition grasp of :func:`~limbsim.sim.opposition.opposition_grips` that the hand can
+    reach: it clears the object on the approach, the two tips touch it along the closing motion before anything
+    else does and their first pushes cancel (:func:`_balance`); None if there is none (a box: no round surface).
+
+    `probe_for(grip)` gives the :class:`_Probe` of a grip.
+    """
+    if shape == "box":
+        return None
+    model = probe_for(hand.grasp_grip).model
+    capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
+
+    def tip_radius(finger: str) -> float:
+        body = model.body(hand.finger(finger).joints[-1]).id
+        return max((float(model.geom_size[k][0]) for k in range(model.ngeom)
+                    if model.geom_bodyid[k] == body and model.geom_type[k] == capsule), default=0.0)
+
+    # The tips touch at CLOSE_AT of the grip posture: the closing motion from the pre-shape reaches it at
+    # fraction s; the probe closes a little past it.
+    s = (CLOSE_AT - preshape) / (1.0 - preshape)
+    for plan in opposition_grips(robot, hand, q_open, size, tip_radius, axis=axis if shape == "cylinder" else None):
+        q_close = plan.grip.q(robot.joint_names, robot.q_min, robot.q_max)
+        q_pre = q_open + preshape * (q_close - q_open)
+        path = [q_pre + f * (q_close - q_pre) for f in np.linspace(0.0, min(1.0, s + 0.05), 9)][1:]
+        probe = probe_for(plan.grip)
+        clear, reached, normals = probe.trial(plan.centre, q_open, q_pre, path, standoff, approach)
+        if clear and reached == {0, 1} and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE:
+            return plan
+    return None
+
+
+def _equal_balance(normals: dict) -> float:
+    """How nearly equal finger forces along first-touch pushes cancel: ‖Σᵢ nᵢ + λ n_palm‖ / k at the best λ ≥ 0
+    (the supervisor drives every gripping finger to one target; the palm, key -1, pushes back as much as needed).
+    """
+    fingers = [n for k, n in normals.items() if k >= 0]
+    net = np.sum(fingers, axis=0)
+    if -1 in normals:
+        net = net + max(0.0, -float(net @ normals[-1])) * normals[-1]
+    return float(np.linalg.norm(net)) / max(len(fingers), 1)
 
 
 def _balance(pushes) -> tuple[float, np.ndarray]:
@@ -363,7 +428,7 @@ def _object(shape: str, size: float, height: float, pos, mass: float, friction: 
 def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass: float = 0.1,
                 grip: str | None = None, force=None, lift: float = 0.05, hold_time: float = 2.0,
                 friction: float = 1.0, quick: bool = False, place=None, hand_over: bool = True,
-                force_target=None) -> GraspScene:
+                force_target=None, planned=None) -> GraspScene:
     """The hand grasps, lifts, holds and puts down a free object under the grasp supervisor (module docstring).
 
     Parameters
@@ -401,6 +466,9 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         ``force_target(t)`` [N] per finger at supervisor time t [s], while holding (force intent,
         :mod:`limbsim.emg.force_intent`); `force` is then the rise's fallback and the supervisor's ceiling
         is at least the hand's firmest preset. Not in the scene's options: a record replays the constant `force`.
+    planned : dict, optional
+        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}}``, as a record's
+        scene options save it (with its `place`); default: planned when the hand needs one (module docstring).
 
     Returns
     -------
@@ -459,14 +527,27 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
             model.dof_frictionloss[dof] = model.dof_damping[dof] = 0.0
         return model, MujocoPlant(robot, model), mount
 
-    # Choose where the object goes by trying the closing motion on it (_best_place), then build the scene.
+    # Choose where the object goes by trying the closing motion on it (_best_place); if the grip's fingers
+    # oppose each other nowhere, plan a two-tip opposition grasp (_opposition_place). Then build the scene.
+    if planned is not None:
+        chosen = Grip("opposition", tuple((j, float(v)) for j, v in planned["setpoint"].items()),
+                      tuple(planned["fingers"]), source="planned")
     if place is None:
         model, plant, _ = build(centre)
         plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
-        centre = _best_place(model, plant, hand, chosen, q_open, q_pre, q_close, centre, approach, along, axis, size,
-                             standoff)
+        centre, balanced = _best_place(_Probe(model, plant, hand, chosen), q_open, q_pre, q_close, centre, approach,
+                                       along, axis, size, standoff)
+        if not balanced and grip is None:
+            found = _opposition_place(lambda g: _Probe(model, plant, hand, g), robot, hand, q_open, shape, size,
+                                      axis, approach, standoff, plan.preshape)
+            if found is not None:
+                chosen, centre = found.grip, found.centre
     else:
         centre = np.asarray(place, float)
+    if chosen.source == "planned":   # the cylinder spans the hand around its new place too
+        q_close = chosen.q(robot.joint_names, robot.q_min, robot.q_max)
+        points = np.vstack([_finger_points(robot, hand, q) for q in (q_open, q_close)])
+        height = float(max(np.abs((points - centre) @ axis).max() + 0.01, size))
     model, plant, mount = build(centre)
     plant.data.qpos[model.joint("mount_y").qposadr[0]] = 0.0
     plant.set_state(q_open)
@@ -484,7 +565,8 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
                               tau_max=np.where(np.isfinite(limits), limits, 1e3), compensate_friction=False)
     bodies = [list(hand.finger(name).joints) for name in chosen.fingers]
     sensor = ContactForceSensor(plant, bodies, target="object")
-    supervisor = GraspSupervisor(model_g, sensor, plan, position=position, q_start=q_open, force_target=force_target)
+    supervisor = GraspSupervisor(model_g, sensor, replace(plan, grip=chosen.name), position=position, q_start=q_open,
+                                 force_target=force_target, grip=chosen)
     carriage = _Carriage(supervisor, standoff, lift, hold_time,
                          on_hold=_releaser(model, plant.data) if hand_over else None)
     expected = (APPROACH_TIME + plan.close_time + plan.rise_time + plan.settle_timeout + plan.hold_time
@@ -498,4 +580,6 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         hand_body="mount", tracked=([], ()), quick=quick, carriage=carriage,
         object_size=tuple(_object(shape, size, height, target, mass, friction).size),
         options=dict(robot=robot.description.path, shape=shape, size=size, mass=mass, grip=grip, force=force,
-                     lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre]))
+                     lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre],
+                     planned=None if chosen.source != "planned" else
+                     dict(fingers=list(chosen.fingers), setpoint={j: float(v) for j, v in chosen.setpoint})))
