@@ -99,11 +99,20 @@ def opposition_grips(robot, hand, q_open, size: float, tip_radius, axis=None, pa
 
     Examples
     --------
-    Two one-joint fingers facing each other 60 mm apart pinch a 20 mm-radius ball between their tips:
+    A shipped hand pinches a 20 mm ball between two fingertips (capsules of 5 mm radius): the tips lie
+    on one line through the ball's centre, 2 (10 + 5) mm apart:
 
     >>> import numpy as np, limbsim
     >>> from limbsim.models.hand import hand_of
-    >>> from test_hand_section import CLAW                 # doctest: +SKIP
+    >>> robot = limbsim.load("hand9")
+    >>> hand = hand_of(robot)
+    >>> q_open = np.clip(robot.q_zero, robot.q_min, robot.q_max)
+    >>> best = opposition_grips(robot, hand, q_open, 0.01, lambda finger: 0.005)[0]
+    >>> a, b = (robot.frame_pose(best.q_contact, hand.finger(f).tip)[:3, 3] for f in best.grip.fingers)
+    >>> round(float(np.linalg.norm(a - b)) * 1e3, 3), round(float((a - b) @ best.normal) * 1e3, 3)
+    (30.0, 30.0)
+    >>> bool(np.allclose((a + b) / 2, best.centre, atol=1e-6))
+    True
     """
     q_open = np.asarray(q_open, float)
     names = list(robot.joint_names)
