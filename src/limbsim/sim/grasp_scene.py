@@ -84,6 +84,12 @@ HAND_OVER_WELD = "hand_over"
 #: Distance of the origin from the convex hull of the fingers' unit contact pushes (:func:`_balance`) that
 #: still counts as force closure: a 3° spread of the normals, well inside the friction cone.
 BALANCE_TOLERANCE = 0.05
+#: Pre-shapes (fractions of the grip posture) an opposition grasp may approach with, far open first.
+PRESHAPES = (0.2, 0.4, 0.6, 0.7)
+#: Half-height of a cylinder held by an opposition grasp, in radii, and how far its top end lies above the tips [m].
+PINCH_HEIGHT, PINCH_TOP = 2.0, 0.01
+#: Distance [m] from its planned point within which a tip's first touch counts as the planned contact.
+CONTACT_SLACK = 0.003
 #: Carriage times [s]: approach, lift, put-down (the hold is the caller's).
 APPROACH_TIME, LIFT_TIME = 0.6, 0.8
 
@@ -273,9 +279,10 @@ class _Probe:
         # Fingers the grip leaves open must clear the object too (-2 below).
         self.others = {model.body(j).id for f in hand.fingers for j in f.joints} - set().union(*self.fingers)
 
-    def touched(self, q, centre, normals=None) -> set:
+    def touched(self, q, centre, normals=None, points=None) -> set:
         """Gripping fingers (indices), the palm (-1) and other fingers (-2) that touch the object at `centre`
-        (hand world coordinates) with the hand at `q`; each finger's first push on the object into `normals`."""
+        (hand world coordinates) with the hand at `q`; each finger's first push on the object into `normals`,
+        the contact's position (hand world coordinates) into `points`."""
         model, data, obj = self.model, self.data, self.obj
         data.qpos[self.plant.full_qpos_index] = self.plant.robot.full_configuration(q)
         mujoco.mj_kinematics(model, data)
@@ -296,12 +303,15 @@ class _Probe:
                     push = np.array(c.frame[:3]) * (1.0 if model.geom_bodyid[c.geom2] == obj else -1.0)
                     for k in hit:
                         normals.setdefault(k, push)
+                if points is not None:   # where, in hand world coordinates
+                    for k in hit:
+                        points.setdefault(k, mount.xmat.reshape(3, 3).T @ (np.array(c.pos) - mount.xpos))
         return out
 
-    def trial(self, centre, q_open, q_pre, path, standoff, approach) -> tuple[bool, set, dict]:
+    def trial(self, centre, q_open, q_pre, path, standoff, approach, points=None) -> tuple[bool, set, dict]:
         """Whether the hand clears the object at `centre` all along the carriage's approach, what touches it along
         `path` (postures of the closing motion: gripping fingers, palm -1, other fingers -2, as
-        :meth:`touched`), and the first pushes."""
+        :meth:`touched`), and the first pushes (their places into `points`)."""
         # The carriage and the pre-shape follow the same quintic: at fraction s of the approach the
         # hand is at q_open + s (q_pre − q_open), the object (1 − s) · standoff farther along it.
         if any(self.touched(q_open + s * (q_pre - q_open), centre + (1 - s) * standoff * approach)
@@ -309,7 +319,7 @@ class _Probe:
             return False, set(), {}
         reached, normals = set(), {}
         for q in path:
-            reached |= self.touched(q, centre, normals)
+            reached |= self.touched(q, centre, normals, points)
         return True, reached, normals
 
 
@@ -356,12 +366,18 @@ def _best_place(probe, q_open, q_pre, q_close, start, approach, along, axis, siz
 
 
 def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approach, standoff,
-                      preshape) -> Opposition | None:
+                      drop) -> tuple[Opposition, float] | None:
     """The first two-tip opposition grasp of :func:`~limbsim.sim.opposition.opposition_grips` that the hand can
-    reach: it clears the object on the approach, the two tips touch it along the closing motion before anything
-    else does and their first pushes cancel (:func:`_balance`); None if there is none (a box: no round surface).
+    reach, and the pre-shape (fraction of the grip posture) to approach it with; None if there is none (a box:
+    no round surface).
 
-    `probe_for(grip)` gives the :class:`_Probe` of a grip.
+    Reachable: the hand pre-shaped clears the object on the approach, and along the closing motion the two
+    tips touch it first, each within :data:`CONTACT_SLACK` of its planned point. A wrong first touch is what
+    matters: on a standing cylinder every contact normal is horizontal, so pushes that cancel
+    (:func:`_balance`) at different heights still make a couple that tips the released object over. The
+    pre-shapes tried go from far open to near the contact, where the rest of the closing motion is short
+    and nearly straight. `probe_for(grip)` gives the :class:`_Probe` of a grip; the object's centre lies `drop`
+    below the grasp's centre (hand world coordinates, (3,) [m]).
     """
     if shape == "box":
         return None
@@ -373,17 +389,20 @@ def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approac
         return max((float(model.geom_size[k][0]) for k in range(model.ngeom)
                     if model.geom_bodyid[k] == body and model.geom_type[k] == capsule), default=0.0)
 
-    # The tips touch at CLOSE_AT of the grip posture: the closing motion from the pre-shape reaches it at
-    # fraction s; the probe closes a little past it.
-    s = (CLOSE_AT - preshape) / (1.0 - preshape)
     for plan in opposition_grips(robot, hand, q_open, size, tip_radius, axis=axis if shape == "cylinder" else None):
         q_close = plan.grip.q(robot.joint_names, robot.q_min, robot.q_max)
-        q_pre = q_open + preshape * (q_close - q_open)
-        path = [q_pre + f * (q_close - q_pre) for f in np.linspace(0.0, min(1.0, s + 0.05), 9)][1:]
+        planned = (plan.centre + size * plan.normal, plan.centre - size * plan.normal)
         probe = probe_for(plan.grip)
-        clear, reached, normals = probe.trial(plan.centre, q_open, q_pre, path, standoff, approach)
-        if clear and reached == {0, 1} and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE:
-            return plan
+        for preshape in PRESHAPES:
+            q_pre = q_open + preshape * (q_close - q_open)
+            # The tips touch at CLOSE_AT of the grip posture: the closing motion reaches it at fraction s.
+            s = (CLOSE_AT - preshape) / (1.0 - preshape)
+            path = [q_pre + f * (q_close - q_pre) for f in np.linspace(0.0, min(1.0, s + 0.05), 13)][1:]
+            points = {}
+            clear, reached, _ = probe.trial(plan.centre - drop, q_open, q_pre, path, standoff, approach, points)
+            if clear and reached == {0, 1} and all(
+                    np.linalg.norm(points[k] - planned[k]) <= CONTACT_SLACK for k in (0, 1)):
+                return plan, preshape
     return None
 
 
@@ -467,7 +486,7 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         :mod:`limbsim.emg.force_intent`); `force` is then the rise's fallback and the supervisor's ceiling
         is at least the hand's firmest preset. Not in the scene's options: a record replays the constant `force`.
     planned : dict, optional
-        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}}``, as a record's
+        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}, "preshape": s}``, as a record's
         scene options save it (with its `place`); default: planned when the hand needs one (module docstring).
 
     Returns
@@ -532,22 +551,29 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
     if planned is not None:
         chosen = Grip("opposition", tuple((j, float(v)) for j, v in planned["setpoint"].items()),
                       tuple(planned["fingers"]), source="planned")
+        plan = replace(plan, preshape=float(planned["preshape"]))
     if place is None:
         model, plant, _ = build(centre)
         plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
         centre, balanced = _best_place(_Probe(model, plant, hand, chosen), q_open, q_pre, q_close, centre, approach,
                                        along, axis, size, standoff)
-        if not balanced and grip is None:
+        if not balanced and grip is None and shape != "box":
+            # A cylinder held between two tips ends just above them (PINCH_HEIGHT): a finger that swings onto
+            # it along its axis then does not touch its side first, and it hangs below the tips.
+            tall, height = height, (PINCH_HEIGHT * size if shape == "cylinder" else height)
+            drop = (height - PINCH_TOP) * axis if shape == "cylinder" else np.zeros(3)
+            model, plant, _ = build(centre)
+            plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
             found = _opposition_place(lambda g: _Probe(model, plant, hand, g), robot, hand, q_open, shape, size,
-                                      axis, approach, standoff, plan.preshape)
+                                      axis, approach, standoff, drop)
             if found is not None:
-                chosen, centre = found.grip, found.centre
+                opposition, preshape = found
+                chosen, centre = opposition.grip, opposition.centre - drop
+                plan = replace(plan, preshape=preshape)
+            else:
+                height = tall
     else:
         centre = np.asarray(place, float)
-    if chosen.source == "planned":   # the cylinder spans the hand around its new place too
-        q_close = chosen.q(robot.joint_names, robot.q_min, robot.q_max)
-        points = np.vstack([_finger_points(robot, hand, q) for q in (q_open, q_close)])
-        height = float(max(np.abs((points - centre) @ axis).max() + 0.01, size))
     model, plant, mount = build(centre)
     plant.data.qpos[model.joint("mount_y").qposadr[0]] = 0.0
     plant.set_state(q_open)
@@ -582,4 +608,5 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         options=dict(robot=robot.description.path, shape=shape, size=size, mass=mass, grip=grip, force=force,
                      lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre],
                      planned=None if chosen.source != "planned" else
-                     dict(fingers=list(chosen.fingers), setpoint={j: float(v) for j, v in chosen.setpoint})))
+                     dict(fingers=list(chosen.fingers), setpoint={j: float(v) for j, v in chosen.setpoint},
+                          preshape=plan.preshape)))
