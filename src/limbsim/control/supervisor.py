@@ -208,6 +208,9 @@ class GraspSupervisor(Controller):
     grip : Grip, optional
         A grip that is not in the hand's section (one planned for an object,
         :mod:`limbsim.sim.opposition`); default the hand's grip ``plan.grip``.
+    q_preshape : (n,) array_like, optional
+        The pre-shape posture, when it is not ``plan.preshape`` of the way to the grip posture
+        (a planned grip closes onto its contacts from a posture of its own).
 
     Attributes
     ----------
@@ -238,7 +241,7 @@ class GraspSupervisor(Controller):
     stateful = True
 
     def __init__(self, model: Robot, sensor: Sensor, plan: GraspPlan, position: ComputedTorque | None = None,
-                 q_start=None, force_target=None, grip=None):
+                 q_start=None, force_target=None, grip=None, q_preshape=None):
         super().__init__(model.n, None)
         self.model, self.sensor, self.plan = model, sensor, plan
         if force_target is not None and not callable(force_target):
@@ -256,7 +259,8 @@ class GraspSupervisor(Controller):
             grip = hand.grasp_grip if plan.grip is None else hand.grip(plan.grip)
         self.grip, self.fingers = grip.name, grip.fingers
         self.q_grip = np.clip(grip.q(model.joint_names), model.q_min, model.q_max)
-        self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)
+        self.q_preshape = (self.q_open + plan.preshape * (self.q_grip - self.q_open) if q_preshape is None else
+                           np.clip(as_vector(q_preshape, model.n, "q_preshape"), model.q_min, model.q_max))
         self.tips = [hand.finger(finger).tip for finger in grip.fingers]
         self.finger_joints = [point_joints(model, tip) for tip in self.tips]
         self.reset()

@@ -84,8 +84,6 @@ HAND_OVER_WELD = "hand_over"
 #: Distance of the origin from the convex hull of the fingers' unit contact pushes (:func:`_balance`) that
 #: still counts as force closure: a 3° spread of the normals, well inside the friction cone.
 BALANCE_TOLERANCE = 0.05
-#: Pre-shapes (fractions of the grip posture) an opposition grasp may approach with, far open first.
-PRESHAPES = (0.2, 0.4, 0.6, 0.7)
 #: Half-height of a cylinder held by an opposition grasp, in radii, and how far its top end lies above the tips [m].
 PINCH_HEIGHT, PINCH_TOP = 2.0, 0.01
 #: Distance [m] from its planned point within which a tip's first touch counts as the planned contact.
@@ -366,17 +364,15 @@ def _best_place(probe, q_open, q_pre, q_close, start, approach, along, axis, siz
 
 
 def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approach, standoff,
-                      drop) -> tuple[Opposition, float] | None:
+                      drop) -> Opposition | None:
     """The first two-tip opposition grasp of :func:`~limbsim.sim.opposition.opposition_grips` that the hand can
-    reach, and the pre-shape (fraction of the grip posture) to approach it with; None if there is none (a box:
-    no round surface).
+    reach; None if there is none (a box: no round surface).
 
     Reachable: the hand pre-shaped clears the object on the approach, and along the closing motion the two
     tips touch it first, each within :data:`CONTACT_SLACK` of its planned point. A wrong first touch is what
     matters: on a standing cylinder every contact normal is horizontal, so pushes that cancel
-    (:func:`_balance`) at different heights still make a couple that tips the released object over. The
-    pre-shapes tried go from far open to near the contact, where the rest of the closing motion is short
-    and nearly straight. `probe_for(grip)` gives the :class:`_Probe` of a grip; the object's centre lies `drop`
+    (:func:`_balance`) at different heights still make a couple that tips the released object over.
+    `probe_for(grip)` gives the :class:`_Probe` of a grip; the object's centre lies `drop`
     below the grasp's centre (hand world coordinates, (3,) [m]).
     """
     if shape == "box":
@@ -392,17 +388,13 @@ def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approac
     for plan in opposition_grips(robot, hand, q_open, size, tip_radius, axis=axis if shape == "cylinder" else None):
         q_close = plan.grip.q(robot.joint_names, robot.q_min, robot.q_max)
         planned = (plan.centre + size * plan.normal, plan.centre - size * plan.normal)
-        probe = probe_for(plan.grip)
-        for preshape in PRESHAPES:
-            q_pre = q_open + preshape * (q_close - q_open)
-            # The tips touch at CLOSE_AT of the grip posture: the closing motion reaches it at fraction s.
-            s = (CLOSE_AT - preshape) / (1.0 - preshape)
-            path = [q_pre + f * (q_close - q_pre) for f in np.linspace(0.0, min(1.0, s + 0.05), 13)][1:]
-            points = {}
-            clear, reached, _ = probe.trial(plan.centre - drop, q_open, q_pre, path, standoff, approach, points)
-            if clear and reached == {0, 1} and all(
-                    np.linalg.norm(points[k] - planned[k]) <= CONTACT_SLACK for k in (0, 1)):
-                return plan, preshape
+        # The tips touch at CLOSE_AT of the closing motion; the probe closes a little past it.
+        path = [plan.q_pre + f * (q_close - plan.q_pre) for f in np.linspace(0.0, CLOSE_AT + 0.1, 13)][1:]
+        points = {}
+        clear, reached, _ = probe_for(plan.grip).trial(plan.centre - drop, q_open, plan.q_pre, path, standoff,
+                                                       approach, points)
+        if clear and reached == {0, 1} and all(np.linalg.norm(points[k] - planned[k]) <= CONTACT_SLACK for k in (0, 1)):
+            return plan
     return None
 
 
@@ -486,7 +478,7 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         :mod:`limbsim.emg.force_intent`); `force` is then the rise's fallback and the supervisor's ceiling
         is at least the hand's firmest preset. Not in the scene's options: a record replays the constant `force`.
     planned : dict, optional
-        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}, "preshape": s}``, as a record's
+        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}, "preshape": [q…]}``, as a record's
         scene options save it (with its `place`); default: planned when the hand needs one (module docstring).
 
     Returns
@@ -546,12 +538,13 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
             model.dof_frictionloss[dof] = model.dof_damping[dof] = 0.0
         return model, MujocoPlant(robot, model), mount
 
+    q_preshape = None   # the supervisor's: the grip's posture times plan.preshape
     # Choose where the object goes by trying the closing motion on it (_best_place); if the grip's fingers
     # oppose each other nowhere, plan a two-tip opposition grasp (_opposition_place). Then build the scene.
     if planned is not None:
         chosen = Grip("opposition", tuple((j, float(v)) for j, v in planned["setpoint"].items()),
                       tuple(planned["fingers"]), source="planned")
-        plan = replace(plan, preshape=float(planned["preshape"]))
+        q_preshape = np.array([float(v) for v in planned["preshape"]])
     if place is None:
         model, plant, _ = build(centre)
         plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
@@ -567,9 +560,7 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
             found = _opposition_place(lambda g: _Probe(model, plant, hand, g), robot, hand, q_open, shape, size,
                                       axis, approach, standoff, drop)
             if found is not None:
-                opposition, preshape = found
-                chosen, centre = opposition.grip, opposition.centre - drop
-                plan = replace(plan, preshape=preshape)
+                chosen, centre, q_preshape = found.grip, found.centre - drop, found.q_pre
             else:
                 height = tall
     else:
@@ -590,9 +581,11 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
     position = ComputedTorque(model_g, np.full(robot.n, OMEGA**2), np.full(robot.n, 2 * OMEGA),
                               tau_max=np.where(np.isfinite(limits), limits, 1e3), compensate_friction=False)
     bodies = [list(hand.finger(name).joints) for name in chosen.fingers]
-    sensor = ContactForceSensor(plant, bodies, target="object")
+    # In the hand's axes, as the supervisor's Jacobians are (read in the scene's, the force law pushed along
+    # the wrong direction on any mount that turns the hand).
+    sensor = ContactForceSensor(plant, bodies, target="object", rotation=R)
     supervisor = GraspSupervisor(model_g, sensor, replace(plan, grip=chosen.name), position=position, q_start=q_open,
-                                 force_target=force_target, grip=chosen)
+                                 force_target=force_target, grip=chosen, q_preshape=q_preshape)
     carriage = _Carriage(supervisor, standoff, lift, hold_time,
                          on_hold=_releaser(model, plant.data) if hand_over else None)
     expected = (APPROACH_TIME + plan.close_time + plan.rise_time + plan.settle_timeout + plan.hold_time
@@ -609,4 +602,4 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
                      lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre],
                      planned=None if chosen.source != "planned" else
                      dict(fingers=list(chosen.fingers), setpoint={j: float(v) for j, v in chosen.setpoint},
-                          preshape=plan.preshape)))
+                          preshape=[float(v) for v in q_preshape])))

@@ -174,9 +174,12 @@ class ContactForceSensor:
     target : str, optional
         Count only contacts with this body (the grasped object); default any body
         that is not in `bodies`.
+    rotation : (3, 3) array_like, optional
+        Orientation of the robot's world frame in MuJoCo's (a robot on a mount): the
+        readings are given in the robot's axes, as its Jacobians are (default: the same axes).
     """
 
-    def __init__(self, plant: MujocoPlant, bodies, target: str | None = None):
+    def __init__(self, plant: MujocoPlant, bodies, target: str | None = None, rotation=None):
         model = plant.model
         self.plant = plant
         try:
@@ -187,6 +190,7 @@ class ContactForceSensor:
             raise ValueError(f"bodies/target: no body {exc} in the model") from None
         self._owner = {b: k for k, group in enumerate(self._groups) for b in group}
         self._wrench = np.zeros(6)
+        self._rotation = None if rotation is None else np.asarray(rotation, float)
 
     def __call__(self, t: float = 0.0, q=None, qd=None) -> ForceReading:
         model, data = self.plant.model, self.plant.data
@@ -208,6 +212,8 @@ class ContactForceSensor:
                 touching[row] = True
         lengths = np.linalg.norm(normal, axis=1)
         normal[touching] /= lengths[touching, None]
+        if self._rotation is not None:   # rows v → Rᵀ v
+            force, normal = force @ self._rotation, normal @ self._rotation
         return ForceReading(force, normal, touching)
 
 

@@ -14,9 +14,12 @@ or a sphere) of radius r:
   contacts with opposed normals are force closure for any μ > 0);
 - each tip's distal link must point into the object (its direction t with ``t · (∓d) ≥``
   :data:`FACING`), so that the rounded tip, not the side of the phalanx, makes the contact;
-- the contact posture stays :data:`CLOSE_AT` of the way from the open posture to the joint
-  limits, so that the grip posture (the contact posture extended from the open one by
-  1 / ``CLOSE_AT``) lies within them and the fingers can squeeze past the touch.
+- the hand closes onto the contact along the contact normals: a pre-shape posture has the tips
+  :data:`GAP` out along ±d (a second least-squares solve, from the contact posture), and the grip
+  posture continues the line from the pre-shape through the contact posture, which it reaches at
+  :data:`CLOSE_AT` of the way (clipped to the joint ranges), so the fingers can squeeze past the
+  touch. (Closing along the line from the open posture instead, a thumb whose first joint turns it
+  into opposition sweeps its tip tangentially across the surface, meets it sliding and bounces off.)
 
 It is a damped least-squares problem (scipy's trust-region reflective method within the
 joint bounds), solved from a few starting postures along each finger's closing motion; the
@@ -37,8 +40,12 @@ from ..models.hand import Grip
 
 __all__ = ["Opposition", "opposition_grips", "CLOSE_AT", "FACING"]
 
-#: Fraction of the way from the open posture to the closed one (the grip) at which the tips touch.
-CLOSE_AT = 0.85
+#: Fraction of the closing motion (pre-shape to grip posture) at which the tips touch.
+CLOSE_AT = 0.6
+#: Fraction of each joint's range the contact posture keeps from its limits.
+MARGIN = 0.05
+#: Distance of the pre-shape's tips from their contact points, along the contact normals [m].
+GAP = 0.01
 #: Least cosine between a tip's distal link and the inward contact normal (45°).
 FACING = 0.7
 #: Residual [m] under which the tips count as on their contact points.
@@ -54,6 +61,8 @@ class Opposition:
     grip : Grip
         The grip (name ``"opposition"``): the two fingers' joints at the grip posture, which
         reaches past the contact posture; the other fingers stay open.
+    q_pre : (n,) ndarray
+        The pre-shape: the tips :data:`GAP` short of their contact points.
     centre : (3,) ndarray
         The object's centre in the hand's world frame [m].
     normal : (3,) ndarray
@@ -65,6 +74,7 @@ class Opposition:
     """
 
     grip: Grip
+    q_pre: np.ndarray
     centre: np.ndarray
     normal: np.ndarray
     q_contact: np.ndarray
@@ -116,8 +126,8 @@ def opposition_grips(robot, hand, q_open, size: float, tip_radius, axis=None, pa
     """
     q_open = np.asarray(q_open, float)
     names = list(robot.joint_names)
-    lo = q_open + CLOSE_AT * (robot.q_min - q_open)
-    hi = q_open + CLOSE_AT * (robot.q_max - q_open)
+    margin = MARGIN * (robot.q_max - robot.q_min)    # room to squeeze past the contact
+    lo, hi = robot.q_min + margin, robot.q_max - margin
     axis = None if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
     found = []
     for a, b in (pairs if pairs is not None else combinations(hand.finger_names, 2)):
@@ -135,14 +145,17 @@ def opposition_grips(robot, hand, q_open, size: float, tip_radius, axis=None, pa
             if error > TOLERANCE or not problem.facing(fit.x):
                 continue
             q, centre, d = problem.unpack(fit.x)
+            q_pre = problem.pre_shape(q, centre, d)
+            if q_pre is None:
+                continue
             # Room to squeeze: the least fraction of a joint's range left between it and its limit.
             span = np.maximum(robot.q_max - robot.q_min, 1e-9)[idx]
             room = float(np.min(np.minimum(q[idx] - robot.q_min[idx], robot.q_max[idx] - q[idx]) / span))
-            grip_q = q_open + (q - q_open) / CLOSE_AT
+            grip_q = np.clip(q_pre + (q - q_pre) / CLOSE_AT, robot.q_min, robot.q_max)
             setpoint = tuple((names[i], float(grip_q[i])) for i in idx)
             grip = Grip("opposition", setpoint, (a, b), description=f"{a} and {b} tips on antipodal points "
                         f"of a {2e3 * size:g} mm object", source="planned")
-            found.append((error > 1e-4, -room, Opposition(grip, centre, d, q, error)))
+            found.append((error > 1e-4, -room, Opposition(grip, q_pre, centre, d, q, error)))
     found.sort(key=lambda item: item[:2])
     return [item[2] for item in found]
 
@@ -197,6 +210,24 @@ class _PairProblem:
         facing = 0.01 * np.maximum(0.0, FACING + 0.05 - np.array([t[0] @ -d, t[1] @ d]))
         extra = [] if self.axis is not None else [0.01 * (np.linalg.norm(x[len(self.idx) + 3:]) - 1.0)]
         return np.r_[contact, facing, extra]
+
+    def pre_shape(self, q, centre, d):
+        """The posture nearest `q` with the tips :data:`GAP` out along the contact normals; None if out of reach."""
+        rho = (self.rho[0] + GAP, self.rho[1] + GAP)
+
+        def residuals(y):
+            p = self.q_open.copy()
+            p[self.idx] = y
+            points, _ = self.tips(p)
+            return np.r_[points[0] - (centre + rho[0] * d), points[1] - (centre - rho[1] * d), 1e-3 * (y - q[self.idx])]
+
+        lower, upper = self.robot.q_min[self.idx], self.robot.q_max[self.idx]
+        fit = least_squares(residuals, np.clip(q[self.idx], lower, upper), bounds=(lower, upper), max_nfev=200)
+        if np.linalg.norm(fit.fun[:6]) > TOLERANCE:
+            return None
+        out = self.q_open.copy()
+        out[self.idx] = fit.x
+        return out
 
     def start(self, q):
         points, _ = self.tips(q)
