@@ -110,6 +110,16 @@ class GraspPlan:
     slip_margin, slip_gain, force_max, slip_cooldown : float
         Slip response: raise the target by ``slip_gain`` when ``|f_t| > slip_margin μ f_n``, up to
         ``force_max`` [N], at most once per ``slip_cooldown`` [s].
+    carry_load : bool
+        While forcing, also push back the measured tangential contact force, ``τ += J_pᵀ f_t``
+        (the static torque that carries the object's load): without it only the position loop
+        resists the load, and a light finger under computed torque (stiffness A ωn², 1e-4 N·m/rad
+        on a gram-scale phalanx at 50 rad/s) gives way by centimetres. False in seed 000.
+    normal_release : float
+        Fraction of the position loop handed over to the force law along each contact normal
+        (:func:`~limbsim.control.force.release_along`'s gain): 1 (seed 000) leaves the force law alone
+        there; below 1 the position loop keeps part of its stiffness, which holds a free object's place
+        along a line of opposed contacts (under force control alone both fingers follow it wherever it drifts).
     """
 
     grip: str | None = None
@@ -135,6 +145,8 @@ class GraspPlan:
     slip_cooldown: float = 0.1
     settle_tolerance: float = 0.05
     settle_timeout: float = 0.5
+    carry_load: bool = False
+    normal_release: float = 1.0
 
     def __post_init__(self):
         if self.grip is not None and not (isinstance(self.grip, str) and self.grip):
@@ -159,6 +171,8 @@ class GraspPlan:
             raise ValueError(f"preshape must be in [0, 1), got {self.preshape}")
         if not (0.0 <= self.press <= 1.0):
             raise ValueError(f"press must be in [0, 1], got {self.press}")
+        if not (0.0 <= self.normal_release <= 1.0):
+            raise ValueError(f"normal_release must be in [0, 1], got {self.normal_release}")
         if not (np.isfinite(self.reseek) and self.reseek >= 0):
             raise ValueError(f"reseek must be finite and >= 0, got {self.reseek}")
         if self.force > self.force_max:
@@ -317,13 +331,16 @@ class GraspSupervisor(Controller):
             for i in np.flatnonzero(forcing):
                 n = -self._normal[i]   # the finger pushes against the surface normal
                 Jn = n @ self.model.point_jacobian(q, self.tips[i], (0, 0, 0))   # (n_joints,)
-                ref = release_along(A, Jn, q, qd, ref)
+                ref = release_along(A, Jn, q, qd, ref, gain=self.plan.normal_release)
                 error = f_ref[i] - f_n[i]
                 self._integral[i] += self.plan.kfi * error * dt
                 magnitude = f_ref[i] + self.plan.kfp * error + self._integral[i] - self.plan.kv * float(Jn @ qd)
                 magnitude = max(magnitude, 0.0)   # a finger can only push
                 commands[i] = magnitude * n
                 pushes.append(Jn * magnitude)
+                if self.plan.carry_load:
+                    tangential = reading.tangential_force[i]
+                    pushes.append(self.model.point_jacobian(q, self.tips[i], (0, 0, 0)).T @ tangential)
         q_ref = np.clip(ref.q, self.model.q_min, self.model.q_max)
         tau = self.position.torque(t, q, qd, Reference(q_ref, ref.qd, ref.qdd))
         for push in pushes:
