@@ -68,6 +68,13 @@ __all__ = ["OBJECT_SHAPES", "grasp_scene", "GraspScene", "OMEGA"]
 OBJECT_SHAPES = ("cylinder", "sphere", "box")
 #: Bandwidth of the position loop [rad/s] (ζ = 1): tracks the 0.5 s closing motion, ω·T = 0.01 at 5 kHz.
 OMEGA = 50.0
+#: Bandwidth of the position loop [rad/s] under a planned opposition grasp, and the fraction of it handed to the
+#: force law along the contact normals (GraspPlan.normal_release). The two tips alone hold the object: at
+#: 50 rad/s the tangential stiffness of computed torque on gram-scale phalanges (A ωn²) lets the released
+#: object sink and turn, and under force control alone along the pinch line the object drifts along it,
+#: both fingers following (measured on an imported four-finger hand: dropped; at 200 rad/s, half released,
+#: held with 0.1-0.5 mm slip). ωn·T = 0.04 at the 5 kHz control rate.
+PINCH_OMEGA, PINCH_RELEASE = 200.0, 0.5
 #: Height of the object's centre above the floor [m] (on its post).
 OBJECT_HEIGHT = 0.25
 #: GraspPlan.press of the scene: a touching finger's held set-point this fraction past the touch.
@@ -578,7 +585,11 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
 
     model_g = with_gravity(robot, R, robot.description.gravity)
     limits = np.array([robot.description.frame(j).effort_limit for j in robot.joint_names])  # the motors
-    position = ComputedTorque(model_g, np.full(robot.n, OMEGA**2), np.full(robot.n, 2 * OMEGA),
+    omega = OMEGA
+    if chosen.source == "planned":
+        omega = PINCH_OMEGA
+        plan = replace(plan, normal_release=PINCH_RELEASE, carry_load=True)
+    position = ComputedTorque(model_g, np.full(robot.n, omega**2), np.full(robot.n, 2 * omega),
                               tau_max=np.where(np.isfinite(limits), limits, 1e3), compensate_friction=False)
     bodies = [list(hand.finger(name).joints) for name in chosen.fingers]
     # In the hand's axes, as the supervisor's Jacobians are (read in the scene's, the force law pushed along
