@@ -405,6 +405,11 @@ def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approac
     return None
 
 
+def _pinch_height(shape: str, size: float, height: float) -> float:
+    """Half-height [m] of the object under a planned opposition grasp: PINCH_HEIGHT radii for a cylinder."""
+    return PINCH_HEIGHT * size if shape == "cylinder" else height
+
+
 def _equal_balance(normals: dict) -> float:
     """How nearly equal finger forces along first-touch pushes cancel: ‖Σᵢ nᵢ + λ n_palm‖ / k at the best λ ≥ 0
     (the supervisor drives every gripping finger to one target; the palm, key -1, pushes back as much as needed).
@@ -560,7 +565,7 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         if not balanced and grip is None and shape != "box":
             # A cylinder held between two tips ends just above them (PINCH_HEIGHT): a finger that swings onto
             # it along its axis then does not touch its side first, and it hangs below the tips.
-            tall, height = height, (PINCH_HEIGHT * size if shape == "cylinder" else height)
+            tall, height = height, _pinch_height(shape, size, height)
             drop = (height - PINCH_TOP) * axis if shape == "cylinder" else np.zeros(3)
             model, plant, _ = build(centre)
             plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
@@ -572,6 +577,8 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
                 height = tall
     else:
         centre = np.asarray(place, float)
+        if planned is not None:   # a replay: the object of the planned grasp
+            height = _pinch_height(shape, size, height)
     model, plant, mount = build(centre)
     plant.data.qpos[model.joint("mount_y").qposadr[0]] = 0.0
     plant.set_state(q_open)
