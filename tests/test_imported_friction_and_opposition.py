@@ -1,9 +1,12 @@
 """The Allegro right hand of example-robot-data: import --friction, track with its simulator-tuned friction, and
-the opposition grasp planned by IK on contact points.
+the opposition grasp planned by IK on contact points, and the issue-12 headline: the imported hand holds a 5 cm,
+100 g cylinder for 2 s with < 2 mm slip in MuJoCo.
 
 References: the URDF's own <dynamics> elements (ElementTree); Pinocchio's URDF parser for the fingertip
-positions of the planned posture (not limbsim's kinematics, which the planner uses).
+positions of the planned posture (not limbsim's kinematics, which the planner uses); MuJoCo's own record of the
+free object's pose.
 """
+import json
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -56,7 +59,8 @@ def test_opposition_grip_puts_two_tips_on_antipodal_points_of_the_cylinder(impor
     hand = hand_of(robot)
     q_open = np.clip(robot.q_zero, robot.q_min, robot.q_max)
     radius, capsule, axis = 0.025, 0.016, np.array([0.0, 1.0, 0.0])
-    best = opposition_grips(robot, hand, q_open, radius, lambda finger: capsule, axis=axis)[0]
+    pair = (hand.fingers[0].name, hand.fingers[-1].name)               # the first finger and the thumb
+    best = opposition_grips(robot, hand, q_open, radius, lambda finger: capsule, axis=axis, pairs=[pair])[0]
     model = pin.buildModelFromUrdf(str(URDF))
     data = model.createData()
     q = pin.neutral(model)
@@ -70,3 +74,30 @@ def test_opposition_grip_puts_two_tips_on_antipodal_points_of_the_cylinder(impor
     assert np.allclose((a + b) / 2, best.centre, atol=1e-6)
     lo, hi = robot.q_min - 1e-12, robot.q_max + 1e-12
     assert np.all((best.grip.q(robot.joint_names) >= lo) & (best.grip.q(robot.joint_names) <= hi))
+
+
+@pytest.fixture(scope="module")
+def allegro_grasp(imported):
+    """One CLI run: the imported Allegro grasps a 5 cm, 100 g cylinder in MuJoCo, lifts it and holds it 2 s."""
+    root, _, _ = imported
+    result = runner.invoke(app, ["grasp", str(root / "keep.toml"), "--object", "cylinder", "--size", "0.025",
+                                 "--mass", "0.1", "--hold", "2", "--out", str(root / "grasp")])
+    return root, result
+
+
+def test_imported_hand_holds_a_5cm_100g_cylinder_for_2s_with_under_2mm_slip(allegro_grasp):
+    root, result = allegro_grasp
+    assert result.exit_code == 0, result.output
+    assert "supervisor: completed" in result.output
+    with np.load(root / "grasp" / "grasp_mujoco.npz", allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        t, obj, mount = z["t"], z["body_object"], z["body_mount"]
+    phases = {name: (start, end) for name, start, end in meta["phases"]}
+    hold, place = phases["hold"], phases["place"]
+    assert place[0] - hold[0] == pytest.approx(2.0, abs=1e-3)
+    lifted = (t >= phases["lift"][0]) & (t <= place[0])
+    held = (t >= hold[0]) & (t <= place[0])
+    assert obj[held, 2].min() - obj[0, 2] > 0.045                 # up with the carriage's 50 mm
+    rel = obj[lifted, :3] - mount[lifted, :3]                      # the mount only slides: its frame's axes are fixed
+    assert np.linalg.norm(rel - rel[0], axis=1).max() < 2e-3       # the headline: < 2 mm slip in the hand
+    assert np.isclose(obj[-1, 2], obj[0, 2], atol=5e-3)            # put back on its post
