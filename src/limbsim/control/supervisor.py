@@ -234,8 +234,8 @@ class GraspSupervisor(Controller):
         Their tip frames.
     phase : str
     outcome : str
-        ``"running"``, ``"completed"``, ``"grasp failed"`` (timeout in grasping) or
-        ``"grip force not reached"`` (timeout in gripping).
+        ``"running"``, ``"completed"``, ``"grasp failed"`` (timeout in grasping),
+        ``"grip force not reached"`` (timeout in gripping) or a reason given to :meth:`abort`.
 
     Examples
     --------
@@ -410,6 +410,11 @@ class GraspSupervisor(Controller):
         if not np.isfinite(value):
             raise ValueError(f"force_target({t:g}) returned {value}; it must return a finite force in N")
         return float(np.clip(value, self.plan.contact_threshold, self.plan.force_max))
+
+    def abort(self, t: float, outcome: str) -> None:
+        """End the grasp at `t` [s] for a reason found outside the supervisor (`outcome`): release, then withdraw."""
+        self.outcome = outcome
+        self._start_release(t)
 
     def _start_release(self, t: float) -> None:
         start = self._force_reference(t)   # before the phase changes: a force target holds while holding

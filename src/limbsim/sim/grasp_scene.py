@@ -95,6 +95,9 @@ BALANCE_TOLERANCE = 0.05
 PINCH_HEIGHT, PINCH_TOP = 2.0, 0.01
 #: Distance [m] from its planned point within which a tip's first touch counts as the planned contact.
 CONTACT_SLACK = 0.003
+#: Largest horizontal net force of the hand on the object, in object weights, at which the hand-over weld lets go:
+#: more and the released object would be pushed out of the hand (the grasp ends "grip not balanced").
+RELEASE_IMBALANCE = 0.5
 #: Carriage times [s]: approach, lift, put-down (the hold is the caller's).
 APPROACH_TIME, LIFT_TIME = 0.6, 0.8
 
@@ -168,9 +171,10 @@ class _Carriage:
                 self.on_hold(True)
         phase = self.supervisor.phase
         if phase == "holding" and self.lift_start is None:
-            self.lift_start = t
-            if self.on_hold is not None:
-                self.on_hold(False)
+            if self.on_hold is None or self.on_hold(False):
+                self.lift_start = t
+            else:   # the hand's forces would push the released object out of it: say so rather than drop it
+                self.supervisor.abort(t, "grip not balanced")
         if phase == "done" and self._out_start is None:
             self._out_start = t
         y = float(self._in.evaluate(t).q[0])
@@ -200,13 +204,27 @@ def _with_hand_over(xml: str, hand_over: bool) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def _releaser(model: mujoco.MjModel, data: mujoco.MjData):
-    """``hold(active)``: switch the hand-over weld on (the scene's start) or off (the hand holds the object)."""
+def _releaser(model: mujoco.MjModel, data: mujoco.MjData, net_force=None, limit: float = np.inf):
+    """``hold(active)``: switch the hand-over weld on (the scene's start) or off (the hand holds the object).
+
+    ``hold(False)`` lets go only if the horizontal part of the hand's net force on the object,
+    ``net_force()`` (scene axes, (3,) [N]), is at most `limit` [N]; it returns whether it let go.
+    """
     weld = model.equality(HAND_OVER_WELD).id
 
-    def hold(active: bool) -> None:
+    def hold(active: bool) -> bool:
+        if not active and net_force is not None and float(np.linalg.norm(net_force()[:2])) > limit:
+            return False
         data.eq_active[weld] = int(active)
+        return True
     return hold
+
+
+def _net_force(plant: MujocoPlant, hand):
+    """``f()``: the net contact force of the hand (every finger link and the palm plate) on the object, scene axes
+    [N], (3,)."""
+    sensor = ContactForceSensor(plant, [[*(j for f in hand.fingers for j in f.joints), "mount"]], target="object")
+    return lambda: sensor().force[0]
 
 
 def _smooth(s: float) -> float:
@@ -605,7 +623,8 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
     supervisor = GraspSupervisor(model_g, sensor, replace(plan, grip=chosen.name), position=position, q_start=q_open,
                                  force_target=force_target, grip=chosen, q_preshape=q_preshape)
     carriage = _Carriage(supervisor, standoff, lift, hold_time,
-                         on_hold=_releaser(model, plant.data) if hand_over else None)
+                         on_hold=_releaser(model, plant.data, _net_force(plant, hand), RELEASE_IMBALANCE * weight)
+                         if hand_over else None)
     expected = (APPROACH_TIME + plan.close_time + plan.rise_time + plan.settle_timeout + plan.hold_time
                 + plan.release_time + plan.withdraw_time + APPROACH_TIME + 0.2)
     reach = float(np.abs(points - centre).max())
