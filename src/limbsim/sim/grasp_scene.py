@@ -95,8 +95,8 @@ BALANCE_TOLERANCE = 0.05
 PINCH_HEIGHT, PINCH_TOP = 2.0, 0.01
 #: Distance [m] from its planned point within which a tip's first touch counts as the planned contact.
 CONTACT_SLACK = 0.003
-#: Largest horizontal net force of the hand on the object, in object weights, at which the hand-over weld lets go:
-#: more and the released object would be pushed out of the hand (the grasp ends "grip not balanced").
+#: Largest net force of the hand pushing the object out of it (horizontal, away from the palm or sideways), in
+#: object weights, at which the hand-over weld lets go: more, and the grasp ends "grip not balanced".
 RELEASE_IMBALANCE = 0.5
 #: Carriage times [s]: approach, lift, put-down (the hold is the caller's).
 APPROACH_TIME, LIFT_TIME = 0.6, 0.8
@@ -207,14 +207,18 @@ def _with_hand_over(xml: str, hand_over: bool) -> str:
 def _releaser(model: mujoco.MjModel, data: mujoco.MjData, net_force=None, limit: float = np.inf):
     """``hold(active)``: switch the hand-over weld on (the scene's start) or off (the hand holds the object).
 
-    ``hold(False)`` lets go only if the horizontal part of the hand's net force on the object,
-    ``net_force()`` (scene axes, (3,) [N]), is at most `limit` [N]; it returns whether it let go.
+    ``hold(False)`` lets go only if the hand's net force on the object, ``net_force()`` (scene axes, (3,) [N]),
+    pushes it out of the hand by at most `limit` [N]: its horizontal part without the pull toward the palm
+    (scene −y, which the palm plate and the wrapping fingers stop: a claw that hooks a cylinder pulls it in by
+    a few newtons and holds it); it returns whether it let go.
     """
     weld = model.equality(HAND_OVER_WELD).id
 
     def hold(active: bool) -> bool:
-        if not active and net_force is not None and float(np.linalg.norm(net_force()[:2])) > limit:
-            return False
+        if not active and net_force is not None:
+            f = net_force()
+            if float(np.hypot(f[0], max(f[1], 0.0))) > limit:
+                return False
         data.eq_active[weld] = int(active)
         return True
     return hold
