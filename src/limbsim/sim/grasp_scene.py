@@ -11,7 +11,10 @@ never from its frame names:
   fingers, that the pre-shaped hand clears and the most gripping fingers reach as they
   close, preferring places where their first touches oppose each other (the contact
   normals can cancel, :func:`_balance`), nearest to the palm. A thin palm plate on the carriage gives the fingers
-  something to squeeze against (seed 000 Fig. 2.12's power grasp).
+  something to squeeze against (seed 000 Fig. 2.12's power grasp). If no place opposes the grip's fingers at
+  the equal forces the supervisor drives (:func:`_equal_balance`) and no grip is named, a two-tip opposition
+  grasp is planned by inverse kinematics on contact points (:mod:`limbsim.sim.opposition`,
+  :func:`_opposition_place`); under it the position loop is stiffer (:data:`PINCH_OMEGA`).
 - **How the hand is held.** A carriage (:class:`~limbsim.models.mjcf.Mount`, slides
   along the scene's y and z) holds the hand so that the approach direction is the
   scene's +y and the fingers' mean flexion axis is vertical: the fingers wrap a
