@@ -27,6 +27,7 @@ runner = CliRunner()
 
 @pytest.fixture(scope="module")
 def imported(tmp_path_factory):
+    """The Allegro imported twice: with the file's friction (keep.toml) and with --friction drop (drop.toml)."""
     root = tmp_path_factory.mktemp("allegro")
     keep = runner.invoke(app, ["import", str(URDF), "-o", str(root / "keep.toml")])
     drop = runner.invoke(app, ["import", str(URDF), "-o", str(root / "drop.toml"), "--friction", "drop"])
