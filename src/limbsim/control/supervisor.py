@@ -120,6 +120,16 @@ class GraspPlan:
     slip_margin, slip_gain, force_max, slip_cooldown : float
         Slip response: raise the target by ``slip_gain`` when ``|f_t| > slip_margin μ f_n``, up to
         ``force_max`` [N], at most once per ``slip_cooldown`` [s].
+    carry_load : bool
+        While forcing, also push back the measured tangential contact force, ``τ += J_pᵀ f_t``
+        (the static torque that carries the object's load): without it only the position loop
+        resists the load, and a light finger under computed torque (stiffness A ωn², 1e-4 N·m/rad
+        on a gram-scale phalanx at 50 rad/s) gives way by centimetres. False in seed 000.
+    normal_release : float
+        Fraction of the position loop handed over to the force law along each contact normal
+        (:func:`~limbsim.control.force.release_along`'s gain): 1 (seed 000) leaves the force law alone
+        there; below 1 the position loop keeps part of its stiffness, which holds a free object's place
+        along a line of opposed contacts (under force control alone both fingers follow it wherever it drifts).
     """
 
     grip: str | None = None
@@ -146,6 +156,8 @@ class GraspPlan:
     slip_cooldown: float = 0.1
     settle_tolerance: float = 0.05
     settle_timeout: float = 0.5
+    carry_load: bool = False
+    normal_release: float = 1.0
 
     def __post_init__(self):
         if self.grip is not None and not (isinstance(self.grip, str) and self.grip):
@@ -170,6 +182,8 @@ class GraspPlan:
             raise ValueError(f"preshape must be in [0, 1), got {self.preshape}")
         if not (0.0 <= self.press <= 1.0):
             raise ValueError(f"press must be in [0, 1], got {self.press}")
+        if not (0.0 <= self.normal_release <= 1.0):
+            raise ValueError(f"normal_release must be in [0, 1], got {self.normal_release}")
         if not (np.isfinite(self.reseek) and self.reseek >= 0):
             raise ValueError(f"reseek must be finite and >= 0, got {self.reseek}")
         if self.hold_until is not None and not (np.isfinite(self.hold_until) and self.hold_until > 0):
@@ -218,6 +232,12 @@ class GraspSupervisor(Controller):
         Time-varying normal-force target per finger [N] (the user's intent): the
         rise aims at its value when gripping starts, and while holding the target
         is ``force_target(t)`` at every tick. Default None: ``plan.force`` (seed 000).
+    grip : Grip, optional
+        A grip that is not in the hand's section (one planned for an object,
+        :mod:`limbsim.sim.opposition`); default the hand's grip ``plan.grip``.
+    q_preshape : (n,) array_like, optional
+        The pre-shape posture, when it is not ``plan.preshape`` of the way to the grip posture
+        (a planned grip closes onto its contacts from a posture of its own).
 
     Attributes
     ----------
@@ -227,8 +247,8 @@ class GraspSupervisor(Controller):
         Their tip frames.
     phase : str
     outcome : str
-        ``"running"``, ``"completed"``, ``"grasp failed"`` (timeout in grasping) or
-        ``"grip force not reached"`` (timeout in gripping).
+        ``"running"``, ``"completed"``, ``"grasp failed"`` (timeout in grasping),
+        ``"grip force not reached"`` (timeout in gripping) or a reason given to :meth:`abort`.
 
     Examples
     --------
@@ -248,7 +268,7 @@ class GraspSupervisor(Controller):
     stateful = True
 
     def __init__(self, model: Robot, sensor: Sensor, plan: GraspPlan, position: ComputedTorque | None = None,
-                 q_start=None, force_target=None):
+                 q_start=None, force_target=None, grip=None, q_preshape=None):
         super().__init__(model.n, None)
         self.model, self.sensor, self.plan = model, sensor, plan
         if force_target is not None and not callable(force_target):
@@ -262,10 +282,12 @@ class GraspSupervisor(Controller):
                                model.q_min, model.q_max)
         self.q_open = np.clip(model.q_zero, model.q_min, model.q_max)
         hand = hand_of(model)
-        grip = hand.grasp_grip if plan.grip is None else hand.grip(plan.grip)
+        if grip is None:
+            grip = hand.grasp_grip if plan.grip is None else hand.grip(plan.grip)
         self.grip, self.fingers = grip.name, grip.fingers
         self.q_grip = np.clip(grip.q(model.joint_names), model.q_min, model.q_max)
-        self.q_preshape = self.q_open + plan.preshape * (self.q_grip - self.q_open)
+        self.q_preshape = (self.q_open + plan.preshape * (self.q_grip - self.q_open) if q_preshape is None else
+                           np.clip(as_vector(q_preshape, model.n, "q_preshape"), model.q_min, model.q_max))
         self.tips = [hand.finger(finger).tip for finger in grip.fingers]
         self.finger_joints = [point_joints(model, tip) for tip in self.tips]
         self.reset()
@@ -322,13 +344,16 @@ class GraspSupervisor(Controller):
             for i in np.flatnonzero(forcing):
                 n = -self._normal[i]   # the finger pushes against the surface normal
                 Jn = n @ self.model.point_jacobian(q, self.tips[i], (0, 0, 0))   # (n_joints,)
-                ref = release_along(A, Jn, q, qd, ref)
+                ref = release_along(A, Jn, q, qd, ref, gain=self.plan.normal_release)
                 error = f_ref[i] - f_n[i]
                 self._integral[i] += self.plan.kfi * error * dt
                 magnitude = f_ref[i] + self.plan.kfp * error + self._integral[i] - self.plan.kv * float(Jn @ qd)
                 magnitude = max(magnitude, 0.0)   # a finger can only push
                 commands[i] = magnitude * n
                 pushes.append(Jn * magnitude)
+                if self.plan.carry_load:
+                    tangential = reading.tangential_force[i]
+                    pushes.append(self.model.point_jacobian(q, self.tips[i], (0, 0, 0)).T @ tangential)
         q_ref = np.clip(ref.q, self.model.q_min, self.model.q_max)
         tau = self.position.torque(t, q, qd, Reference(q_ref, ref.qd, ref.qdd))
         for push in pushes:
@@ -403,6 +428,11 @@ class GraspSupervisor(Controller):
         if not np.isfinite(value):
             raise ValueError(f"force_target({t:g}) returned {value}; it must return a finite force in N")
         return float(np.clip(value, self.plan.contact_threshold, self.plan.force_max))
+
+    def abort(self, t: float, outcome: str) -> None:
+        """End the grasp at `t` [s] for a reason found outside the supervisor (`outcome`): release, then withdraw."""
+        self.outcome = outcome
+        self._start_release(t)
 
     def _start_release(self, t: float) -> None:
         start = self._force_reference(t)   # before the phase changes: a force target holds while holding

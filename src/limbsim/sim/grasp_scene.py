@@ -11,7 +11,10 @@ never from its frame names:
   fingers, that the pre-shaped hand clears and the most gripping fingers reach as they
   close, preferring places where their first touches oppose each other (the contact
   normals can cancel, :func:`_balance`), nearest to the palm. A thin palm plate on the carriage gives the fingers
-  something to squeeze against (seed 000 Fig. 2.12's power grasp).
+  something to squeeze against (seed 000 Fig. 2.12's power grasp). If no place opposes the grip's fingers at
+  the equal forces the supervisor drives (:func:`_equal_balance`) and no grip is named, a two-tip opposition
+  grasp is planned by inverse kinematics on contact points (:mod:`limbsim.sim.opposition`,
+  :func:`_opposition_place`); under it the position loop is stiffer (:data:`PINCH_OMEGA`).
 - **How the hand is held.** A carriage (:class:`~limbsim.models.mjcf.Mount`, slides
   along the scene's y and z) holds the hand so that the approach direction is the
   scene's +y and the fingers' mean flexion axis is vertical: the fingers wrap a
@@ -55,11 +58,12 @@ from scipy.spatial.transform import Rotation
 from ..control.computed_torque import ComputedTorque
 from ..control.supervisor import GraspPlan, GraspSupervisor
 from ..control.trajectory import rest_to_rest
-from ..models.hand import hand_of
+from ..models.hand import Grip, hand_of
 from ..models.mjcf import Mount, SceneObject, robot_mjcf
 from ..robot import Robot
 from .mujoco_scenes import GRASP_SETTINGS, Scene, with_gravity
 from .mujoco_sim import CoSimulation, ContactForceSensor, MujocoPlant, Record
+from .opposition import CLOSE_AT, Opposition, opposition_grips
 
 __all__ = ["OBJECT_SHAPES", "grasp_scene", "GraspScene", "OMEGA"]
 
@@ -67,6 +71,13 @@ __all__ = ["OBJECT_SHAPES", "grasp_scene", "GraspScene", "OMEGA"]
 OBJECT_SHAPES = ("cylinder", "sphere", "box")
 #: Bandwidth of the position loop [rad/s] (ζ = 1): tracks the 0.5 s closing motion, ω·T = 0.01 at 5 kHz.
 OMEGA = 50.0
+#: Bandwidth of the position loop [rad/s] under a planned opposition grasp, and the fraction of it handed to the
+#: force law along the contact normals (GraspPlan.normal_release). The two tips alone hold the object: at
+#: 50 rad/s the tangential stiffness of computed torque on gram-scale phalanges (A ωn²) lets the released
+#: object sink and turn, and under force control alone along the pinch line the object drifts along it,
+#: both fingers following (measured on an imported four-finger hand: dropped; at 200 rad/s, half released,
+#: held with 0.1-0.5 mm slip). ωn·T = 0.04 at the 5 kHz control rate.
+PINCH_OMEGA, PINCH_RELEASE = 200.0, 0.5
 #: Height of the object's centre above the floor [m] (on its post).
 OBJECT_HEIGHT = 0.25
 #: GraspPlan.press of the scene: a touching finger's held set-point this fraction past the touch.
@@ -83,6 +94,13 @@ HAND_OVER_WELD = "hand_over"
 #: Distance of the origin from the convex hull of the fingers' unit contact pushes (:func:`_balance`) that
 #: still counts as force closure: a 3° spread of the normals, well inside the friction cone.
 BALANCE_TOLERANCE = 0.05
+#: Half-height of a cylinder held by an opposition grasp, in radii, and how far its top end lies above the tips [m].
+PINCH_HEIGHT, PINCH_TOP = 2.0, 0.01
+#: Distance [m] from its planned point within which a tip's first touch counts as the planned contact.
+CONTACT_SLACK = 0.003
+#: Largest net force of the hand pushing the object out of it (horizontal, away from the palm or sideways), in
+#: object weights, at which the hand-over weld lets go: more, and the grasp ends "grip not balanced".
+RELEASE_IMBALANCE = 0.5
 #: Carriage times [s]: approach, lift, put-down (the hold is the caller's).
 APPROACH_TIME, LIFT_TIME = 0.6, 0.8
 
@@ -156,9 +174,10 @@ class _Carriage:
                 self.on_hold(True)
         phase = self.supervisor.phase
         if phase == "holding" and self.lift_start is None:
-            self.lift_start = t
-            if self.on_hold is not None:
-                self.on_hold(False)
+            if self.on_hold is None or self.on_hold(False):
+                self.lift_start = t
+            else:   # the hand's forces would push the released object out of it: say so rather than drop it
+                self.supervisor.abort(t, "grip not balanced")
         if phase == "done" and self._out_start is None:
             self._out_start = t
         y = float(self._in.evaluate(t).q[0])
@@ -188,13 +207,31 @@ def _with_hand_over(xml: str, hand_over: bool) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def _releaser(model: mujoco.MjModel, data: mujoco.MjData):
-    """``hold(active)``: switch the hand-over weld on (the scene's start) or off (the hand holds the object)."""
+def _releaser(model: mujoco.MjModel, data: mujoco.MjData, net_force=None, limit: float = np.inf):
+    """``hold(active)``: switch the hand-over weld on (the scene's start) or off (the hand holds the object).
+
+    ``hold(False)`` lets go only if the hand's net force on the object, ``net_force()`` (scene axes, (3,) [N]),
+    pushes it out of the hand by at most `limit` [N]: its horizontal part without the pull toward the palm
+    (scene −y, which the palm plate and the wrapping fingers stop: a claw that hooks a cylinder pulls it in by
+    a few newtons and holds it); it returns whether it let go.
+    """
     weld = model.equality(HAND_OVER_WELD).id
 
-    def hold(active: bool) -> None:
+    def hold(active: bool) -> bool:
+        if not active and net_force is not None:
+            f = net_force()
+            if float(np.hypot(f[0], max(f[1], 0.0))) > limit:
+                return False
         data.eq_active[weld] = int(active)
+        return True
     return hold
+
+
+def _net_force(plant: MujocoPlant, hand):
+    """``f()``: the net contact force of the hand (every finger link and the palm plate) on the object, scene axes
+    [N], (3,)."""
+    sensor = ContactForceSensor(plant, [[*(j for f in hand.fingers for j in f.joints), "mount"]], target="object")
+    return lambda: sensor().force[0]
 
 
 def _smooth(s: float) -> float:
@@ -259,9 +296,67 @@ def _palm_plate(robot, hand, grip, q_open, roots, along, approach, axis, size) -
     return SceneObject("palm", "box", half, pos=tuple(centre), euler=tuple(euler), rgba=(0.4, 0.4, 0.45, 1))
 
 
-def _best_place(model, plant, hand, grip, q_open, q_pre, q_close, start, approach, along, axis, size,
-                standoff) -> np.ndarray:
-    """The object centre (hand world coordinates) that the most gripping fingers touch as they close.
+class _Probe:
+    """Kinematic trials of a grasp in the scene's MuJoCo model: the object is moved by its free joint (in a scene
+    built without the post), the hand by its joints, and the contacts are read without stepping."""
+
+    def __init__(self, model, plant, hand, grip):
+        self.model, self.plant, self.data, self.hand = model, plant, plant.data, hand
+        self.obj = model.body("object").id
+        self.adr = model.jnt_qposadr[model.body_jntadr[self.obj]]
+        self.fingers = [{model.body(j).id for j in hand.finger(name).joints} for name in grip.fingers]
+        self.palm = {model.body("mount").id}
+        # Fingers the grip leaves open must clear the object too (-2 below).
+        self.others = {model.body(j).id for f in hand.fingers for j in f.joints} - set().union(*self.fingers)
+
+    def touched(self, q, centre, normals=None, points=None) -> set:
+        """Gripping fingers (indices), the palm (-1) and other fingers (-2) that touch the object at `centre`
+        (hand world coordinates) with the hand at `q`; each finger's first push on the object into `normals`,
+        the contact's position (hand world coordinates) into `points`."""
+        model, data, obj = self.model, self.data, self.obj
+        data.qpos[self.plant.full_qpos_index] = self.plant.robot.full_configuration(q)
+        mujoco.mj_kinematics(model, data)
+        mount = data.body("mount")
+        data.qpos[self.adr:self.adr + 3] = mount.xpos + mount.xmat.reshape(3, 3) @ centre
+        mujoco.mj_forward(model, data)
+        out = set()
+        for c in data.contact[:data.ncon]:
+            pair = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
+            if obj in pair and c.dist < 0:
+                other = (pair - {obj}).pop()
+                hit = {k for k, group in enumerate(self.fingers) if other in group} | (
+                    {-1} if other in self.palm else set())
+                out |= hit | ({-2} if other in self.others else set())
+                if normals is not None:
+                    # MuJoCo's contact normal points from geom1 to geom2: the push on the object is along it
+                    # when the object is geom2.
+                    push = np.array(c.frame[:3]) * (1.0 if model.geom_bodyid[c.geom2] == obj else -1.0)
+                    for k in hit:
+                        normals.setdefault(k, push)
+                if points is not None:   # where, in hand world coordinates
+                    for k in hit:
+                        points.setdefault(k, mount.xmat.reshape(3, 3).T @ (np.array(c.pos) - mount.xpos))
+        return out
+
+    def trial(self, centre, q_open, q_pre, path, standoff, approach, points=None) -> tuple[bool, set, dict]:
+        """Whether the hand clears the object at `centre` all along the carriage's approach, what touches it along
+        `path` (postures of the closing motion: gripping fingers, palm -1, other fingers -2, as
+        :meth:`touched`), and the first pushes (their places into `points`)."""
+        # The carriage and the pre-shape follow the same quintic: at fraction s of the approach the
+        # hand is at q_open + s (q_pre − q_open), the object (1 − s) · standoff farther along it.
+        if any(self.touched(q_open + s * (q_pre - q_open), centre + (1 - s) * standoff * approach)
+               for s in np.linspace(0.0, 1.0, 5)):
+            return False, set(), {}
+        reached, normals = set(), {}
+        for q in path:
+            reached |= self.touched(q, centre, normals, points)
+        return True, reached, normals
+
+
+def _best_place(probe, q_open, q_pre, q_close, start, approach, along, axis, size,
+                standoff) -> tuple[np.ndarray, bool]:
+    """The object centre (hand world coordinates) that the most gripping fingers touch as they close, and whether
+    their first touches there oppose each other.
 
     Candidates lie on a 5 mm grid in the plane of the approach and the fingers, on the palm side of
     `start`; one is kept if the hand clears the object all along the carriage's approach (which
@@ -269,68 +364,86 @@ def _best_place(model, plant, hand, grip, q_open, q_pre, q_close, start, approac
     gripping fingers whose links reach the object within 80 % of the closing motion (q_pre → q_close,
     8 steps); places where all of them reach it and the pushes of their first touches can cancel
     (:func:`_balance`, force closure: opposition) come first; then the nearer to the palm (`start`) the
-    better. Kinematic only: the object is moved by its
-    free joint in a scene without the post.
+    better. Kinematic only (:class:`_Probe`).
     """
     u = along - (along @ approach) * approach
     u = u / np.linalg.norm(u) if np.linalg.norm(u) > 1e-6 else np.cross(axis, approach)
-    reach = float(np.abs(_finger_points(plant.robot, hand, q_close) - start).max()) + size
+    reach = float(np.abs(_finger_points(probe.plant.robot, probe.hand, q_close) - start).max()) + size
     steps = np.arange(0.0, reach + 1e-9, 0.005)
-    obj = model.body("object").id
-    adr = model.jnt_qposadr[model.body_jntadr[obj]]
-    fingers = [{model.body(j).id for j in hand.finger(name).joints} for name in grip.fingers]
-    palm = {model.body("mount").id}
-    # Fingers the grip leaves open must clear the object too (-2 below).
-    others = {model.body(j).id for f in hand.fingers for j in f.joints} - set().union(*fingers)
     # A finger must reach the object by 80 % of its closing motion: the last of it is the grip's margin.
-    path = [q_pre + s * (q_close - q_pre) for s in np.linspace(0.0, 0.8, 9)]
-    data = plant.data
-
-    def touched(q, centre, normals=None) -> set:
-        data.qpos[plant.full_qpos_index] = plant.robot.full_configuration(q)
-        mujoco.mj_kinematics(model, data)
-        mount = data.body("mount")
-        data.qpos[adr:adr + 3] = mount.xpos + mount.xmat.reshape(3, 3) @ centre
-        mujoco.mj_forward(model, data)
-        out = set()
-        for c in data.contact[:data.ncon]:
-            pair = {model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]}
-            if obj in pair and c.dist < 0:
-                other = (pair - {obj}).pop()
-                hit = {k for k, group in enumerate(fingers) if other in group} | ({-1} if other in palm else set())
-                out |= hit | ({-2} if other in others else set())
-                if normals is not None:
-                    # MuJoCo's contact normal points from geom1 to geom2: the push on the object is along it
-                    # when the object is geom2.
-                    push = np.array(c.frame[:3]) * (1.0 if model.geom_bodyid[c.geom2] == obj else -1.0)
-                    for k in hit:
-                        normals.setdefault(k, push)
-        return out
-
-    best, best_score = None, (False, -1, 0.0)
+    path = [q_pre + s * (q_close - q_pre) for s in np.linspace(0.0, 0.8, 9)][1:]
+    best, best_score, best_normals = None, (False, -1, 0.0), {}
     for a in steps:
         for b in np.concatenate([-steps[::-1], steps[1:]]):
             centre = start + a * approach + b * u
-            # The carriage and the pre-shape follow the same quintic: at fraction s of the approach the
-            # hand is at q_open + s (q_pre − q_open), the object (1 − s) · standoff farther along it.
-            if any(touched(q_open + s * (q_pre - q_open), centre + (1 - s) * standoff * approach)
-                   for s in np.linspace(0.0, 1.0, 5)):
+            clear, reached, normals = probe.trial(centre, q_open, q_pre, path, standoff, approach)
+            if not clear:
                 continue
-            reached, normals = set(), {}
-            for q in path[1:]:
-                reached |= touched(q, centre, normals) - {-1, -2}
+            reached -= {-1, -2}
             # A finger stops where it first touches; the grasp can hold only if those pushes (and the palm's)
             # can cancel: without opposition the released object is pushed out of the hand.
-            balanced = len(reached) == len(fingers) and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE
+            balanced = (len(reached) == len(probe.fingers)
+                        and _balance(list(normals.values()))[0] <= BALANCE_TOLERANCE)
             score = (balanced, len(reached), -float(np.hypot(a, b)))
             if score > best_score:
-                best, best_score = centre, score
+                best, best_score, best_normals = centre, score, normals
         if best_score[0] and -best_score[2] <= a:  # no nearer place is left to try
             break
     if best is None or best_score[1] == 0:
         raise ValueError(f"object: no place in front of the palm where a {2 * size * 1e3:g} mm object clears the "
                          "open fingers and the closing fingers reach it")
-    return best
+    return best, best_score[0] and _equal_balance(best_normals) <= BALANCE_TOLERANCE
+
+
+def _opposition_place(probe_for, robot, hand, q_open, shape, size, axis, approach, standoff,
+                      drop) -> Opposition | None:
+    """The first two-tip opposition grasp of :func:`~limbsim.sim.opposition.opposition_grips` that the hand can
+    reach; None if there is none (a box: no round surface).
+
+    Reachable: the hand pre-shaped clears the object on the approach, and along the closing motion the two
+    tips touch it first, each within :data:`CONTACT_SLACK` of its planned point. A wrong first touch is what
+    matters: on a standing cylinder every contact normal is horizontal, so pushes that cancel
+    (:func:`_balance`) at different heights still make a couple that tips the released object over.
+    `probe_for(grip)` gives the :class:`_Probe` of a grip; the object's centre lies `drop`
+    below the grasp's centre (hand world coordinates, (3,) [m]).
+    """
+    if shape == "box":
+        return None
+    model = probe_for(hand.grasp_grip).model
+    capsule = mujoco.mjtGeom.mjGEOM_CAPSULE
+
+    def tip_radius(finger: str) -> float:
+        body = model.body(hand.finger(finger).joints[-1]).id
+        return max((float(model.geom_size[k][0]) for k in range(model.ngeom)
+                    if model.geom_bodyid[k] == body and model.geom_type[k] == capsule), default=0.0)
+
+    for plan in opposition_grips(robot, hand, q_open, size, tip_radius, axis=axis if shape == "cylinder" else None):
+        q_close = plan.grip.q(robot.joint_names, robot.q_min, robot.q_max)
+        planned = (plan.centre + size * plan.normal, plan.centre - size * plan.normal)
+        # The tips touch at CLOSE_AT of the closing motion; the probe closes a little past it.
+        path = [plan.q_pre + f * (q_close - plan.q_pre) for f in np.linspace(0.0, CLOSE_AT + 0.1, 13)][1:]
+        points = {}
+        clear, reached, _ = probe_for(plan.grip).trial(plan.centre - drop, q_open, plan.q_pre, path, standoff,
+                                                       approach, points)
+        if clear and reached == {0, 1} and all(np.linalg.norm(points[k] - planned[k]) <= CONTACT_SLACK for k in (0, 1)):
+            return plan
+    return None
+
+
+def _pinch_height(shape: str, size: float, height: float) -> float:
+    """Half-height [m] of the object under a planned opposition grasp: PINCH_HEIGHT radii for a cylinder."""
+    return PINCH_HEIGHT * size if shape == "cylinder" else height
+
+
+def _equal_balance(normals: dict) -> float:
+    """How nearly equal finger forces along first-touch pushes cancel: ‖Σᵢ nᵢ + λ n_palm‖ / k at the best λ ≥ 0
+    (the supervisor drives every gripping finger to one target; the palm, key -1, pushes back as much as needed).
+    """
+    fingers = [n for k, n in normals.items() if k >= 0]
+    net = np.sum(fingers, axis=0)
+    if -1 in normals:
+        net = net + max(0.0, -float(net @ normals[-1])) * normals[-1]
+    return float(np.linalg.norm(net)) / max(len(fingers), 1)
 
 
 def _balance(pushes) -> tuple[float, np.ndarray]:
@@ -363,7 +476,7 @@ def _object(shape: str, size: float, height: float, pos, mass: float, friction: 
 def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass: float = 0.1,
                 grip: str | None = None, force=None, lift: float = 0.05, hold_time: float = 2.0,
                 friction: float = 1.0, quick: bool = False, place=None, hand_over: bool = True,
-                force_target=None) -> GraspScene:
+                force_target=None, planned=None) -> GraspScene:
     """The hand grasps, lifts, holds and puts down a free object under the grasp supervisor (module docstring).
 
     Parameters
@@ -401,6 +514,9 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         ``force_target(t)`` [N] per finger at supervisor time t [s], while holding (force intent,
         :mod:`limbsim.emg.force_intent`); `force` is then the rise's fallback and the supervisor's ceiling
         is at least the hand's firmest preset. Not in the scene's options: a record replays the constant `force`.
+    planned : dict, optional
+        A planned opposition grip, ``{"fingers": [a, b], "setpoint": {joint: value}, "preshape": [q…]}``, as a record's
+        scene options save it (with its `place`); default: planned when the hand needs one (module docstring).
 
     Returns
     -------
@@ -459,14 +575,35 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
             model.dof_frictionloss[dof] = model.dof_damping[dof] = 0.0
         return model, MujocoPlant(robot, model), mount
 
-    # Choose where the object goes by trying the closing motion on it (_best_place), then build the scene.
+    q_preshape = None   # the supervisor's: the grip's posture times plan.preshape
+    # Choose where the object goes by trying the closing motion on it (_best_place); if the grip's fingers
+    # oppose each other nowhere, plan a two-tip opposition grasp (_opposition_place). Then build the scene.
+    if planned is not None:
+        chosen = Grip("opposition", tuple((j, float(v)) for j, v in planned["setpoint"].items()),
+                      tuple(planned["fingers"]), source="planned")
+        q_preshape = np.array([float(v) for v in planned["preshape"]])
     if place is None:
         model, plant, _ = build(centre)
         plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
-        centre = _best_place(model, plant, hand, chosen, q_open, q_pre, q_close, centre, approach, along, axis, size,
-                             standoff)
+        centre, balanced = _best_place(_Probe(model, plant, hand, chosen), q_open, q_pre, q_close, centre, approach,
+                                       along, axis, size, standoff)
+        if not balanced and grip is None and shape != "box":
+            # A cylinder held between two tips ends just above them (PINCH_HEIGHT): a finger that swings onto
+            # it along its axis then does not touch its side first, and it hangs below the tips.
+            tall, height = height, _pinch_height(shape, size, height)
+            drop = (height - PINCH_TOP) * axis if shape == "cylinder" else np.zeros(3)
+            model, plant, _ = build(centre)
+            plant.data.qpos[model.joint("mount_y").qposadr[0]] = standoff
+            found = _opposition_place(lambda g: _Probe(model, plant, hand, g), robot, hand, q_open, shape, size,
+                                      axis, approach, standoff, drop)
+            if found is not None:
+                chosen, centre, q_preshape = found.grip, found.centre - drop, found.q_pre
+            else:
+                height = tall
     else:
         centre = np.asarray(place, float)
+        if planned is not None:   # a replay: the object of the planned grasp
+            height = _pinch_height(shape, size, height)
     model, plant, mount = build(centre)
     plant.data.qpos[model.joint("mount_y").qposadr[0]] = 0.0
     plant.set_state(q_open)
@@ -480,13 +617,21 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
 
     model_g = with_gravity(robot, R, robot.description.gravity)
     limits = np.array([robot.description.frame(j).effort_limit for j in robot.joint_names])  # the motors
-    position = ComputedTorque(model_g, np.full(robot.n, OMEGA**2), np.full(robot.n, 2 * OMEGA),
+    omega = OMEGA
+    if chosen.source == "planned":
+        omega = PINCH_OMEGA
+        plan = replace(plan, normal_release=PINCH_RELEASE, carry_load=True)
+    position = ComputedTorque(model_g, np.full(robot.n, omega**2), np.full(robot.n, 2 * omega),
                               tau_max=np.where(np.isfinite(limits), limits, 1e3), compensate_friction=False)
     bodies = [list(hand.finger(name).joints) for name in chosen.fingers]
-    sensor = ContactForceSensor(plant, bodies, target="object")
-    supervisor = GraspSupervisor(model_g, sensor, plan, position=position, q_start=q_open, force_target=force_target)
+    # In the hand's axes, as the supervisor's Jacobians are (read in the scene's, the force law pushed along
+    # the wrong direction on any mount that turns the hand).
+    sensor = ContactForceSensor(plant, bodies, target="object", rotation=R)
+    supervisor = GraspSupervisor(model_g, sensor, replace(plan, grip=chosen.name), position=position, q_start=q_open,
+                                 force_target=force_target, grip=chosen, q_preshape=q_preshape)
     carriage = _Carriage(supervisor, standoff, lift, hold_time,
-                         on_hold=_releaser(model, plant.data) if hand_over else None)
+                         on_hold=_releaser(model, plant.data, _net_force(plant, hand), RELEASE_IMBALANCE * weight)
+                         if hand_over else None)
     expected = (APPROACH_TIME + plan.close_time + plan.rise_time + plan.settle_timeout + plan.hold_time
                 + plan.release_time + plan.withdraw_time + APPROACH_TIME + 0.2)
     reach = float(np.abs(points - centre).max())
@@ -498,4 +643,7 @@ def grasp_scene(robot: Robot, shape: str = "cylinder", size: float = 0.025, mass
         hand_body="mount", tracked=([], ()), quick=quick, carriage=carriage,
         object_size=tuple(_object(shape, size, height, target, mass, friction).size),
         options=dict(robot=robot.description.path, shape=shape, size=size, mass=mass, grip=grip, force=force,
-                     lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre]))
+                     lift=lift, hold_time=hold_time, friction=friction, hand_over=hand_over, place=[float(v) for v in centre],
+                     planned=None if chosen.source != "planned" else
+                     dict(fingers=list(chosen.fingers), setpoint={j: float(v) for j, v in chosen.setpoint},
+                          preshape=[float(v) for v in q_preshape])))
