@@ -10,7 +10,6 @@ full inertia tensors (the Panda).
 import dataclasses
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 import limbsim
@@ -43,16 +42,9 @@ def test_batch_equals_per_call(batch_robot):
     T = expected
     qdd = batch_robot.forward_dynamics_batch(Q, V, T, threads=2)
     expected = np.array([batch_robot.forward_dynamics(q, v, t) for q, v, t in zip(Q, V, T)])
-    # abaInParallel runs ABA in Pinocchio's WORLD convention, the per-call method in LOCAL: the same
-    # algorithm with other rounding. The batch equals per-call ABA in the WORLD convention to 1e-12, and
-    # the per-call method to 1e-10 (6e-11 rad/s² apart on arm15, whose M has a condition number of 1e7).
-    tau_net = T - (batch_robot.viscous * V + batch_robot.coulomb * np.sign(V)) if batch_robot.has_friction else T
-    data = batch_robot.model.createData()
-    world = np.array([pin.aba(batch_robot.model, data, q, v, t, convention=pin.Convention.WORLD)
-                      for q, v, t in zip(Q, V, tau_net)])
-    scale = max(1.0, np.abs(expected).max())
-    np.testing.assert_allclose(qdd, world, rtol=0, atol=1e-12 * scale)
-    np.testing.assert_allclose(qdd, expected, rtol=0, atol=1e-10 * scale)
+    # Both run ABA in the same convention (rigid_body.ABA_CONVENTION), so they agree to rounding of the
+    # layout only; the scale is the largest q̈ (random torques drive arm15's phalanges to 1e7 rad/s²).
+    np.testing.assert_allclose(qdd, expected, rtol=0, atol=1e-12 * max(1.0, np.abs(expected).max()))
 
 
 def test_batch_shapes_are_named(hand9):

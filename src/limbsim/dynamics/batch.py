@@ -90,9 +90,8 @@ class BatchDynamics:
         Returns
         -------
         (N, n) ndarray
-            Row k is ``forward_dynamics(Q[k], V[k], T[k])`` up to rounding: ``abaInParallel`` runs ABA in
-            Pinocchio's WORLD convention, the per-call method in LOCAL (equal to 1e-12 relative for a
-            well-conditioned M, 6e-11 rad/s² apart on a mass matrix of condition number 1e7).
+            Row k equals ``forward_dynamics(Q[k], V[k], T[k])``: both run ABA in ``ABA_CONVENTION``
+            (``abaInParallel``'s WORLD convention).
 
         Raises
         ------

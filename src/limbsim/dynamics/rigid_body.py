@@ -23,7 +23,11 @@ import pinocchio as pin
 
 from .._checks import as_array, checked_vector
 
-__all__ = ["PointForce", "RigidBodyDynamics"]
+__all__ = ["PointForce", "RigidBodyDynamics", "ABA_CONVENTION"]
+
+#: The convention every ABA call uses: the one ``pinocchio.abaInParallel`` runs, so that the batch
+#: methods (:mod:`limbsim.dynamics.batch`) equal the per-call ones to the last bit, not only to rounding.
+ABA_CONVENTION = pin.Convention.WORLD
 
 
 @dataclass(frozen=True)
@@ -128,8 +132,8 @@ class RigidBodyDynamics:
         if self.is_coupled:
             return self._coupled_accelerations(q, qd, tau, self._joint_forces(q, f_ext) if f_ext else None)
         if f_ext:
-            return pin.aba(self.model, self.data, q, qd, tau, self._joint_forces(q, f_ext))
-        return pin.aba(self.model, self.data, q, qd, tau)
+            return pin.aba(self.model, self.data, q, qd, tau, self._joint_forces(q, f_ext), convention=ABA_CONVENTION)
+        return pin.aba(self.model, self.data, q, qd, tau, convention=ABA_CONVENTION)
 
     def _coupled_accelerations(self, q, qd, tau, forces=None) -> np.ndarray:
         """q̈_a of a coupled robot (no ABA for mimic joints) under τ_a and per-joint forces, no friction."""

@@ -36,6 +36,7 @@ import pinocchio as pin
 import scipy.integrate
 
 from .._checks import as_vector
+from ..dynamics.rigid_body import ABA_CONVENTION
 from ..robot import Robot
 from ..control.base import Controller
 from ..control.trajectory import Reference, Trajectory
@@ -94,8 +95,9 @@ class _Plant:
         if self.robot.is_coupled:  # no ABA for mimic joints: the robot solves M_a q̈ = τ − h
             return self.robot._coupled_accelerations(q, qd, tau, self.robot._joint_forces(q, f_ext) if f_ext else None)
         if f_ext:
-            return pin.aba(self.model, self.data, q, qd, tau, self.robot._joint_forces(q, f_ext)).copy()
-        return pin.aba(self.model, self.data, q, qd, tau).copy()
+            return pin.aba(self.model, self.data, q, qd, tau, self.robot._joint_forces(q, f_ext),
+                           convention=ABA_CONVENTION).copy()
+        return pin.aba(self.model, self.data, q, qd, tau, convention=ABA_CONVENTION).copy()
 
 
 def simulate(
