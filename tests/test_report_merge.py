@@ -89,6 +89,19 @@ def test_summary_counts_add_up_and_tell_errata_from_differences():
     assert t.total == len(rows) and (t + t).total == 2 * len(rows)
 
 
+def test_numpy_verdicts_are_counted_and_written(tmp_path, sections, monkeypatch):
+    """A section's `agrees` is often np.bool_ (``slip < 2e-3``): it must count and must not break report.json."""
+    import numpy as np
+
+    row = Comparison("slip", "—", "1.0", np.float64(1.0) < 2.0)
+    assert row.agrees is True and Tally.of([row]).agree == 1
+    (tmp_path / "numpy_section_for_report.py").write_text(
+        "import numpy as np\nfrom limbsim.reproduce.report import Comparison, Section\n"
+        "def run(ctx):\n    return Section('N', comparisons=[Comparison('x', '1', np.float64(2.0), np.float64(2.0) > 1)])\n")
+    write_report(tmp_path / "out", {"n": "numpy_section_for_report:run"}, progress=quiet)
+    assert json.loads((tmp_path / "out" / SECTIONS_FILE).read_text())["sections"]["n"]["comparisons"][0]["agrees"] is True
+
+
 def test_long_cells_are_folded_and_escaped():
     formula = "<b>" + "x + " * 120
     md = render_markdown([Section("S", comparisons=[Comparison("f", formula, "y", False)])])

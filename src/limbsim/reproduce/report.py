@@ -59,6 +59,14 @@ class Comparison:
     note: str = ""
     erratum: str = ""
 
+    def __post_init__(self):
+        # Sections compute `agrees` with NumPy (np.bool_ from `x < 2e-3`) and format numbers as they like:
+        # keep plain Python types, so the report's tally (``is True``) and report.json see what was meant.
+        if self.agrees is not None:
+            self.agrees = bool(self.agrees)
+        for name in ("quantity", "thesis", "limbsim", "note", "erratum"):
+            setattr(self, name, str(getattr(self, name)))
+
 
 @dataclass
 class Section:
@@ -282,8 +290,9 @@ def write_report(out_dir: str | Path, sections: dict[str, str], progress: Callab
     merged = {**kept, **results}
     rank = {key: i for i, key in enumerate(order or ())}
     keys = sorted(merged, key=lambda k: rank.get(k, len(rank)))
-    atomic_write_text(out_dir / SECTIONS_FILE,
-                      json.dumps({"sections": {k: asdict(merged[k]) for k in keys}}, ensure_ascii=False, indent=1))
+    # default=str: a figure caption or a seconds value a section left as a NumPy scalar is written, not fatal.
+    atomic_write_text(out_dir / SECTIONS_FILE, json.dumps({"sections": {k: asdict(merged[k]) for k in keys}},
+                                                          ensure_ascii=False, indent=1, default=str))
     report = atomic_write_text(out_dir / "report.md", render_markdown([merged[k] for k in keys]))
     return report, list(results.values())
 
