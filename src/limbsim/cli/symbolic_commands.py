@@ -128,6 +128,10 @@ def identify(
                                       help="Prior of --physical: the description's parameters times this "
                                            "(1.3 emulates a CAD model 30 % off; 1 is the simulation's truth)."),
     seed: int = typer.Option(0, "--seed", help="Random seed."),
+    bench: Path = typer.Option(None, "--bench", help="Bench TOML (docs/identification.md): identify from encoder "
+                                                     "counts and motor currents, closed loop, with IDIM-IV."),
+    data: Path = typer.Option(None, "--data", help="With --bench: a recorded CSV/NPZ instead of a simulated one."),
+    excitation: Path = typer.Option(None, "--excitation", help="With --data: the excitation JSON the bench tracked."),
 ) -> None:
     """Identify ROBOT's base parameters from simulated noisy torques and validate on a fresh trajectory."""
     if not noise >= 0:  # written so that NaN fails too
@@ -139,6 +143,12 @@ def identify(
     if iterations < 1:  # 0 evaluations left the condition number infinite
         fail(f"--iterations must be >= 1, got {iterations}")
     r = load_robot(robot)
+    if bench is not None:
+        from .identify_bench import identify_on_bench
+
+        return identify_on_bench(r, bench, data, excitation, out, seed, iterations, physical, prior_scale)
+    if data is not None or excitation is not None:
+        fail("--data and --excitation need --bench FILE.toml")
     from ..dynamics.base_parameters import base_parameters, standard_parameters
     from ..dynamics.identification import (
         identify_simulated, physically_consistent_estimate, plot_validation, predict, relative_rms_error,
