@@ -25,7 +25,7 @@ from .estimators import (
 )
 from .processing import Processing, processing_for, torques
 
-__all__ = ["ESTIMATORS", "Study", "run_study"]
+__all__ = ["ESTIMATORS", "Study", "run_study", "relative_bench"]
 
 #: Estimators of the study, in report order.
 ESTIMATORS = ("OLS", "WLS", "IDIM-IV", "consistent")
@@ -96,6 +96,21 @@ class Study:
         """IDIM-IV's mean relative error of each FV, FS parameter; (2n,)."""
         idx = [i for i, name in enumerate(self.names) if name.startswith(("FV", "FS"))]
         return self.relative_errors("IDIM-IV").mean(axis=0)[idx]
+
+
+def relative_bench(robot, excitation, config: BenchConfig, coulomb: float = 0.05, viscous: float = 0.05,
+                   offset: float = 0.02) -> BenchConfig:
+    """`config` with plant friction and current offsets sized to the robot's torques along `excitation`.
+
+    Coulomb Fc_j = `coulomb` · RMS(τ_j), viscous Fv_j such that Fv_j · RMS(q̇_j) = `viscous` · RMS(τ_j),
+    current offset `offset` · RMS(τ_j) / (N_j K_t,j), RMS over one period of the reference's
+    rigid-body torques (so the same fractions fit a gram-scale finger and a shoulder).
+    """
+    q, qd, qdd = excitation.samples(200)
+    tau = np.array([robot.inverse_dynamics(a, b, c) for a, b, c in zip(q, qd, qdd)])
+    rms, speed = np.sqrt(np.mean(tau ** 2, axis=0)), np.sqrt(np.mean(qd ** 2, axis=0))
+    return replace(config, coulomb=list(coulomb * rms), viscous=list(viscous * rms / speed),
+                   current_offset=list(offset * rms / config.torque_per_ampere(robot.n)))
 
 
 def _validation_error(rows, values) -> float:

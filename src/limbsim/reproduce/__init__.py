@@ -20,4 +20,5 @@ SECTIONS: dict[str, str] = {
     "cdmit": "limbsim.reproduce.cdmit:run",
     "independent_physics": "limbsim.reproduce.independent_physics:run",
     "force_control": "limbsim.reproduce.force_control:run",
+    "identification_bench": "limbsim.reproduce.identification_bench:run",
 }

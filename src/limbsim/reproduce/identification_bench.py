@@ -1,0 +1,142 @@
+"""Report section of issue 20: identification of hand9 and arm15 from a simulated bench.
+
+The bench (documented, none is shipped with the theses): a 12-bit encoder on each motor
+behind a 100:1 gear (1.5e-5 rad at the joint), K_t = 0.01 N·m/A, currents with 2 % noise,
+a 2 % offset and a 2 ms transport delay, sampled at 1 kHz, while the computed-torque law
+(Kp = 4e4 s⁻², Kv = 400 s⁻¹, the description as its model, fed by the encoder) tracks an
+optimised Fourier excitation (5 harmonics of 0.2 Hz, one 5 s period); the plant has Coulomb
+friction of 5 % and viscous friction of 5 % of each joint's RMS torque. The thesis gives no
+numbers to compare: each row judges an acceptance point of issue 20.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .report import Comparison, Section, fmt
+
+CONFIG = dict(rate=1000.0, duration=5.0, settle=0.2, encoder_bits=12, gear_ratio=100.0, torque_constant=0.01,
+              current_noise=0.02, delay=0.002, kp=4e4, kv=400.0, seed=20)
+
+
+def _setup(robot_name: str, quick: bool):
+    import limbsim
+    from ..dynamics.base_parameters import base_parameters
+    from ..dynamics.identification import FourierExcitation, optimise_excitation
+    from ..identification.bench import BenchConfig
+    from ..identification.study import relative_bench
+
+    robot = limbsim.load(robot_name)
+    base = base_parameters(robot, states=100, friction=True)
+    base_rigid = base_parameters(robot, states=100, friction=False)
+    excitation, condition = optimise_excitation(robot, base, frequency=0.2, samples=40, restarts=1,
+                                                iterations=60 if quick else 200, rng=np.random.default_rng(0))
+    validation = FourierExcitation.random(robot, frequency=0.2, rng=np.random.default_rng(5))
+    config = relative_bench(robot, excitation, BenchConfig(**CONFIG))
+    return robot, base, base_rigid, excitation, validation, config, condition
+
+
+def _physical(study, n: int) -> tuple[int, int]:
+    """Links with a negative mass or an inertia about the centre of mass that is not positive definite."""
+    bad_mass = bad_inertia = 0
+    for chi in study.standard:
+        for j in range(n):
+            xx, xy, xz, yy, yz, zz, mx, my, mz, m = chi[11 * j: 11 * j + 10]
+            if not m > 0:
+                bad_mass += 1
+                continue
+            c = np.array([mx, my, mz]) / m
+            inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+            about_com = inertia - m * (c @ c * np.eye(3) - np.outer(c, c))   # Steiner
+            bad_inertia += int(np.linalg.eigvalsh(about_com)[0] <= 0)
+    return bad_mass, bad_inertia
+
+
+def _robot_part(name: str, draws: int, ctx, section: Section) -> object:
+    from ..identification.figures import plot_error_boxes
+    from ..identification.study import ESTIMATORS, run_study
+
+    start = time.perf_counter()
+    ctx.progress(f"identification bench: {name} setup")
+    robot, base, base_rigid, excitation, validation, config, condition = _setup(name, ctx.quick)
+    study = run_study(robot, base, base_rigid, excitation, validation, config, draws, progress=ctx.progress)
+    good = study.well_excited
+    rows = [f"**{name}** ({len(study.names) - robot.n} base parameters with friction, {robot.n} offsets; "
+            f"cond(W_b) of the excitation {condition:.3g}; {study.rows} equations per draw; "
+            f"{draws} noise draws; RMS tracking error {1e3 * study.tracking_rms.max():.2g} mrad at most; "
+            f"IDIM-IV converged in {study.iterations.min()}–{study.iterations.max()} simulations "
+            f"({int(study.converged.sum())}/{draws} draws); {good.sum()} well-excited parameters; "
+            f"{time.perf_counter() - start:.0f} s)", "",
+            "| estimator | mean relative bias | mean relative spread | 95 % intervals holding the truth | "
+            "validation torque error (fresh excitation) |", "|---|---|---|---|---|"]
+    for est in ESTIMATORS:
+        rows.append(f"| {est} | {100 * study.mean_relative_bias(est):.3g} % | {100 * study.relative_spread(est):.3g} % "
+                    f"| {100 * study.coverage(est):.1f} % | {100 * study.validation[est].mean():.2f} % |")
+    section.text += "\n\n" + "\n".join(rows)
+    ratio = study.mean_relative_bias("IDIM-IV") / study.mean_relative_bias("OLS")
+    friction = np.abs(study.friction_errors())
+    bad_mass, bad_inertia = _physical(study, robot.n)
+    section.comparisons += [
+        Comparison(f"{name}: IDIM-IV mean relative bias / OLS's (well-excited, {draws} draws)", "≤ 0.5 (issue 20)",
+                   fmt(ratio), bool(ratio <= 0.5),
+                   "both are at the stick-slip model error, not the sensors' noise (notes)" if ratio > 0.5 else ""),
+        Comparison(f"{name}: IDIM-IV 95 % intervals holding the truth", "≥ 90 %",
+                   f"{100 * study.coverage('IDIM-IV'):.1f} %", bool(study.coverage("IDIM-IV") >= 0.9)),
+        Comparison(f"{name}: validation torque RMS error, IDIM-IV (worst draw)", "≤ 5 % of the torque RMS",
+                   f"{100 * study.validation['IDIM-IV'].max():.2f} %", bool(study.validation["IDIM-IV"].max() <= 0.05)),
+        Comparison(f"{name}: friction FV, FS, worst mean relative error (IDIM-IV)", "within 10 %",
+                   f"{100 * friction.max():.2f} %", bool(friction.max() <= 0.1)),
+        Comparison(f"{name}: consistent fit, negative masses / indefinite inertias over {draws} draws", "0 / 0",
+                   f"{bad_mass} / {bad_inertia}", bad_mass == 0 and bad_inertia == 0),
+    ]
+    figure = f"identification_bench_{name}.png"
+    plot_error_boxes(ctx.out_dir / figure, study, f"{name}: relative error of each well-excited base parameter "
+                                                  f"over {draws} noise draws (12-bit encoders, 2 % current noise, closed loop)")
+    section.figures.append((figure, f"{name}: (θ̂ − θ)/|θ| per well-excited base parameter and estimator over "
+                                    f"{draws} draws; red dots are the means (the bias)."))
+    return robot, base, excitation, validation, config
+
+
+def _sweep(robot, base, excitation, validation, config, draws: int, ctx, section: Section) -> None:
+    """Encoder resolution (in the loop) and the loop itself: bias and spread of OLS, WLS and IDIM-IV."""
+    from dataclasses import replace
+
+    from ..identification.figures import plot_sweep
+    from ..identification.study import run_study
+
+    variants = [("8 bits, in the loop", replace(config, encoder_bits=8), True),
+                ("10 bits, in the loop", replace(config, encoder_bits=10), True),
+                ("12 bits, in the loop", config, True),
+                ("12 bits, state feedback", config, False),
+                ("12 bits, no gear (joint side)", replace(config, gear_ratio=1.0), True)]
+    results = {"OLS": ([], []), "WLS": ([], []), "IDIM-IV": ([], [])}
+    lines = ["| bench variant | OLS bias / spread | WLS bias / spread | IDIM-IV bias / spread |", "|---|---|---|---|"]
+    for label, cfg, in_loop in variants:
+        ctx.progress(f"identification bench: {label}")
+        study = run_study(robot, base, None, excitation, validation, cfg, draws, encoder_in_loop=in_loop)
+        cells = []
+        for est, (bias, spread) in results.items():
+            bias.append(study.mean_relative_bias(est))
+            spread.append(study.relative_spread(est))
+            cells.append(f"{100 * bias[-1]:.3g} % / {100 * spread[-1]:.3g} %")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    section.text += (f"\n\n**Sensors and loop** ({robot.name}, {draws} draws each; bias and spread over each variant's "
+                     "own well-excited parameters):\n\n" + "\n".join(lines))
+    figure = "identification_bench_sweep.png"
+    plot_sweep(ctx.out_dir / figure, [v[0] for v in variants], results,
+               f"{robot.name}: encoder resolution and closed loop ({draws} draws each)")
+    section.figures.append((figure, f"{robot.name}: mean relative bias and spread of OLS, WLS and IDIM-IV with "
+                                    "coarser encoders, with the encoder out of the loop, and without a gear."))
+
+
+def run(ctx) -> Section:
+    """hand9 (and arm15 unless quick) over noise draws, then the sensor sweep on hand9."""
+    section = Section(title="Identification from a bench: encoders, currents, closed loop (issue 20)",
+                      text=__doc__.split("\n\n", 1)[1].strip())
+    hand = _robot_part("hand9", 2 if ctx.quick else 50, ctx, section)
+    if not ctx.quick:
+        _robot_part("arm15", 5, ctx, section)
+    _sweep(*hand, 1 if ctx.quick else 4, ctx, section)
+    return section
