@@ -15,7 +15,7 @@ Coulomb per joint, :func:`limbsim.dynamics.base_parameters.base_parameters` with
   the instrument V is the regressor of a simulation of the closed loop (same controller, same
   reference, sensors noise-free) whose plant has the previous estimate, processed exactly as
   the measurements; ``χ̂ = (Vᵀ W)⁻¹ Vᵀ y`` on the weighted rows, iterated until the estimate
-  moves less than a hundredth of its standard deviation. V is uncorrelated with the noise of
+  moves less than a tenth of its standard deviation. V is uncorrelated with the noise of
   W (quantisation, differentiation) and of y, so the estimate is consistent where least
   squares on noisy W is not. Covariance ``σ² (VᵀW)⁻¹ VᵀV (WᵀV)⁻¹``.
 - the **physically consistent** fit is :func:`limbsim.dynamics.identification.physically_consistent_estimate`
@@ -206,7 +206,7 @@ class IVResult:
 
 
 def idim_iv(robot, base: BaseParameters, excitation, config: BenchConfig, processing: Processing,
-            rows: Rows, start: Estimate, max_iterations: int = 5, tolerance: float = 0.05) -> IVResult:
+            rows: Rows, start: Estimate, max_iterations: int = 5, tolerance: float = 0.1) -> IVResult:
     """IDIM-IV iterated from `start` (WLS), with instruments from closed-loop simulations (module docstring).
 
     Parameters

@@ -171,7 +171,7 @@ def run_study(robot, base: BaseParameters, base_rigid: BaseParameters | None, ex
         iv = idim_iv(robot, base, excitation, config, processing, drawn, wls)
         estimates = {"OLS": ordinary_least_squares(drawn), "WLS": wls, "IDIM-IV": iv.estimate}
         if base_rigid is not None:
-            consistent, chi = consistent_fit(base, base_rigid, iv.estimate, prior)
+            consistent, chi = consistent_fit(base, base_rigid, iv.estimate, prior, max_evaluations=30)
             estimates["consistent"] = replace(iv.estimate, values=consistent)
             standard.append(chi)
         for name, est in estimates.items():

@@ -31,10 +31,12 @@ def _setup(robot_name: str, quick: bool):
     robot = limbsim.load(robot_name)
     base = base_parameters(robot, states=100, friction=True)
     base_rigid = base_parameters(robot, states=100, friction=False)
-    excitation, condition = optimise_excitation(robot, base, frequency=0.2, samples=40, restarts=1,
+    # Quick: a 2 s period (harmonics of 0.5 Hz), so every simulation is 2.5 times shorter.
+    frequency = 0.5 if quick else 0.2
+    excitation, condition = optimise_excitation(robot, base, frequency=frequency, samples=40, restarts=1,
                                                 iterations=60 if quick else 200, rng=np.random.default_rng(0))
-    validation = FourierExcitation.random(robot, frequency=0.2, rng=np.random.default_rng(5))
-    config = relative_bench(robot, excitation, BenchConfig(**CONFIG))
+    validation = FourierExcitation.random(robot, frequency=frequency, rng=np.random.default_rng(5))
+    config = relative_bench(robot, excitation, BenchConfig(**{**CONFIG, "duration": 1 / frequency}))
     return robot, base, base_rigid, excitation, validation, config, condition
 
 
@@ -107,8 +109,6 @@ def _sweep(robot, base, excitation, validation, config, draws: int, ctx, section
     from ..identification.study import run_study
 
     variants = [("8 bits, in the loop", replace(config, encoder_bits=8), True),
-                ("10 bits, in the loop", replace(config, encoder_bits=10), True),
-                ("12 bits, in the loop", config, True),
                 ("12 bits, state feedback", config, False),
                 ("12 bits, no gear (joint side)", replace(config, gear_ratio=1.0), True)]
     results = {"OLS": ([], []), "WLS": ([], []), "IDIM-IV": ([], [])}
@@ -132,11 +132,13 @@ def _sweep(robot, base, excitation, validation, config, draws: int, ctx, section
 
 
 def run(ctx) -> Section:
-    """hand9 (and arm15 unless quick) over noise draws, then the sensor sweep on hand9."""
+    """hand9 over 50 noise draws, arm15 over 5, then the sensor sweep on hand9; quick: hand9, one draw, 2 s."""
     section = Section(title="Identification from a bench: encoders, currents, closed loop (issue 20)",
                       text=__doc__.split("\n\n", 1)[1].strip())
-    hand = _robot_part("hand9", 2 if ctx.quick else 50, ctx, section)
-    if not ctx.quick:
-        _robot_part("arm15", 5, ctx, section)
-    _sweep(*hand, 1 if ctx.quick else 4, ctx, section)
+    hand = _robot_part("hand9", 1 if ctx.quick else 50, ctx, section)
+    if ctx.quick:
+        section.text += "\n\n*Quick mode: hand9 only, one draw of a 2 s excitation; no sweep.*"
+        return section
+    _robot_part("arm15", 5, ctx, section)
+    _sweep(*hand, 4, ctx, section)
     return section
