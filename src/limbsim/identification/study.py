@@ -109,8 +109,8 @@ def relative_bench(robot, excitation, config: BenchConfig, coulomb: float = 0.05
     q, qd, qdd = excitation.samples(200)
     tau = np.array([robot.inverse_dynamics(a, b, c) for a, b, c in zip(q, qd, qdd)])
     rms, speed = np.sqrt(np.mean(tau ** 2, axis=0)), np.sqrt(np.mean(qd ** 2, axis=0))
-    return replace(config, coulomb=list(coulomb * rms), viscous=list(viscous * rms / speed),
-                   current_offset=list(offset * rms / config.torque_per_ampere(robot.n)))
+    return replace(config, coulomb=(coulomb * rms).tolist(), viscous=(viscous * rms / speed).tolist(),
+                   current_offset=(offset * rms / config.torque_per_ampere(robot.n)).tolist())
 
 
 def _validation_error(rows, values) -> float:
