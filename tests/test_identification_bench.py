@@ -97,7 +97,8 @@ def test_headline_iv_coverage_validation_friction(bench):
     assert study.well_excited.sum() >= 20
     assert study.coverage("IDIM-IV") >= 0.9
     assert study.validation["IDIM-IV"].max() <= 0.05
-    assert np.abs(study.friction_errors()).max() <= 0.1
+    names, errors = study.friction_errors()
+    assert len(names) == 18 and np.abs(errors).max() <= 0.1   # every FV, FS of hand9 is well excited
     assert study.mean_relative_bias("IDIM-IV") <= study.mean_relative_bias("OLS")
     assert study.converged.all()
 

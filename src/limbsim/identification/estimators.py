@@ -206,7 +206,8 @@ class IVResult:
 
 
 def idim_iv(robot, base: BaseParameters, excitation, config: BenchConfig, processing: Processing,
-            rows: Rows, start: Estimate, max_iterations: int = 5, tolerance: float = 0.1) -> IVResult:
+            rows: Rows, start: Estimate, max_iterations: int = 5, tolerance: float = 0.1,
+            prior_scale: float = 1.3) -> IVResult:
     """IDIM-IV iterated from `start` (WLS), with instruments from closed-loop simulations (module docstring).
 
     Parameters
@@ -228,14 +229,21 @@ def idim_iv(robot, base: BaseParameters, excitation, config: BenchConfig, proces
     max_iterations : int
     tolerance : float
         Convergence: every |Δχ_i| < tolerance · σ_i.
+    prior_scale : float
+        The simulated plant takes, for each parameter whose estimate is poorly determined
+        (σ > |value| / 2), the description's base value times this instead (a CAD value): the
+        instrument needs a plant whose mass matrix is positive definite, which unexcited
+        directions of an estimate need not give (arm15's WLS estimate does not).
 
     Returns
     -------
     IVResult
     """
+    prior = np.concatenate([base.values(prior_scale * standard_parameters(robot, friction=True)), np.zeros(robot.n)])
     current, sigma = start, start.joint_sigma
     for k in range(1, max_iterations + 1):
-        plant, friction = model_of_estimate(robot, base, current.values)
+        poor = current.std > 0.5 * np.abs(current.values)
+        plant, friction = model_of_estimate(robot, base, np.where(poor, prior, current.values))
         try:
             run = run_closed_loop(plant, excitation, config, friction=friction, encoder=False)
         except (SimulationDiverged, FloatingPointError):

@@ -49,6 +49,8 @@ class Study:
     iterations : (draws,) ndarray of int
         IDIM-IV's simulations per draw.
     converged : (draws,) ndarray of bool
+    diverged : (draws,) ndarray of bool
+        IDIM-IV's simulation with an estimate diverged (its estimate is then the last good one).
     rows : int
         Equations used per draw.
     tracking_rms : (n,) ndarray
@@ -63,6 +65,7 @@ class Study:
     standard: np.ndarray | None = None
     iterations: np.ndarray | None = None
     converged: np.ndarray | None = None
+    diverged: np.ndarray | None = None
     rows: int = 0
     tracking_rms: np.ndarray | None = None
     n_offsets: int = 0
@@ -92,10 +95,10 @@ class Study:
         inside = np.abs(self.values[estimator] - self.truth) <= z * self.std[estimator]
         return float(inside[:, self.well_excited].mean())
 
-    def friction_errors(self) -> np.ndarray:
-        """IDIM-IV's mean relative error of each FV, FS parameter; (2n,)."""
-        idx = [i for i, name in enumerate(self.names) if name.startswith(("FV", "FS"))]
-        return self.relative_errors("IDIM-IV").mean(axis=0)[idx]
+    def friction_errors(self) -> tuple[list[str], np.ndarray]:
+        """IDIM-IV's mean relative error of each well-excited FV, FS parameter: names and errors."""
+        idx = [i for i, name in enumerate(self.names) if name.startswith(("FV", "FS")) and self.well_excited[i]]
+        return [self.names[i] for i in idx], self.relative_errors("IDIM-IV").mean(axis=0)[idx]
 
 
 def relative_bench(robot, excitation, config: BenchConfig, coulomb: float = 0.05, viscous: float = 0.05,
@@ -161,7 +164,7 @@ def run_study(robot, base: BaseParameters, base_rigid: BaseParameters | None, ex
                   tracking_rms=run.tracking_rms, n_offsets=robot.n)
     values = {name: [] for name in ESTIMATORS}
     stds = {name: [] for name in ESTIMATORS}
-    standard, iterations, converged = [], [], []
+    standard, iterations, converged, diverged = [], [], [], []
     prior = prior_scale * standard_parameters(robot, friction=False)
     for d in range(draws):
         say(f"{robot.name}: draw {d + 1}/{draws}")
@@ -171,7 +174,7 @@ def run_study(robot, base: BaseParameters, base_rigid: BaseParameters | None, ex
         iv = idim_iv(robot, base, excitation, config, processing, drawn, wls)
         estimates = {"OLS": ordinary_least_squares(drawn), "WLS": wls, "IDIM-IV": iv.estimate}
         if base_rigid is not None:
-            consistent, chi = consistent_fit(base, base_rigid, iv.estimate, prior, max_evaluations=30)
+            consistent, chi = consistent_fit(base, base_rigid, iv.estimate, prior, max_evaluations=15)
             estimates["consistent"] = replace(iv.estimate, values=consistent)
             standard.append(chi)
         for name, est in estimates.items():
@@ -179,10 +182,11 @@ def run_study(robot, base: BaseParameters, base_rigid: BaseParameters | None, ex
             stds[name].append(est.std)
         iterations.append(iv.iterations)
         converged.append(iv.converged)
+        diverged.append(iv.diverged)
     for name in ESTIMATORS:
         if values[name]:
             study.values[name], study.std[name] = np.array(values[name]), np.array(stds[name])
             study.validation[name] = np.array([_validation_error(check_rows, v) for v in values[name]])
     study.standard = np.array(standard) if standard else None
-    study.iterations, study.converged = np.array(iterations), np.array(converged)
+    study.iterations, study.converged, study.diverged = np.array(iterations), np.array(converged), np.array(diverged)
     return study

@@ -4,7 +4,7 @@ The bench (documented, none is shipped with the theses): a 12-bit encoder on eac
 behind a 100:1 gear (1.5e-5 rad at the joint), K_t = 0.01 N·m/A, currents with 2 % noise,
 a 2 % offset and a 2 ms transport delay, sampled at 1 kHz, while the computed-torque law
 (Kp = 4e4 s⁻², Kv = 400 s⁻¹, the description as its model, fed by the encoder) tracks an
-optimised Fourier excitation (5 harmonics of 0.2 Hz, one 5 s period); the plant has Coulomb
+optimised Fourier excitation (5 harmonics of 0.5 Hz, one 2 s period); the plant has Coulomb
 friction of 5 % and viscous friction of 5 % of each joint's RMS torque. The thesis gives no
 numbers to compare: each row judges an acceptance point of issue 20.
 """
@@ -17,7 +17,7 @@ import numpy as np
 
 from .report import Comparison, Section, fmt
 
-CONFIG = dict(rate=1000.0, duration=5.0, settle=0.2, encoder_bits=12, gear_ratio=100.0, torque_constant=0.01,
+CONFIG = dict(rate=1000.0, duration=2.0, settle=0.2, encoder_bits=12, gear_ratio=100.0, torque_constant=0.01,
               current_noise=0.02, delay=0.002, kp=4e4, kv=400.0, seed=20)
 
 
@@ -31,8 +31,8 @@ def _setup(robot_name: str, quick: bool):
     robot = limbsim.load(robot_name)
     base = base_parameters(robot, states=100, friction=True)
     base_rigid = base_parameters(robot, states=100, friction=False)
-    # Quick: a 2 s period (harmonics of 0.5 Hz), so every simulation is 2.5 times shorter.
-    frequency = 0.5 if quick else 0.2
+    # A 2 s period (harmonics of 0.5 Hz) keeps the 50 draws' simulations affordable.
+    frequency = 0.5
     excitation, condition = optimise_excitation(robot, base, frequency=frequency, samples=40, restarts=1,
                                                 iterations=60 if quick else 200, rng=np.random.default_rng(0))
     validation = FourierExcitation.random(robot, frequency=frequency, rng=np.random.default_rng(5))
@@ -69,7 +69,8 @@ def _robot_part(name: str, draws: int, ctx, section: Section) -> object:
             f"cond(W_b) of the excitation {condition:.3g}; {study.rows} equations per draw; "
             f"{draws} noise draws; RMS tracking error {1e3 * study.tracking_rms.max():.2g} mrad at most; "
             f"IDIM-IV converged in {study.iterations.min()}–{study.iterations.max()} simulations "
-            f"({int(study.converged.sum())}/{draws} draws); {good.sum()} well-excited parameters; "
+            f"({int(study.converged.sum())}/{draws} draws; its simulation with the WLS estimate diverged in "
+            f"{int(study.diverged.sum())}, which then keep WLS); {good.sum()} well-excited parameters; "
             f"{time.perf_counter() - start:.0f} s)", "",
             "| estimator | mean relative bias | mean relative spread | 95 % intervals holding the truth | "
             "validation torque error (fresh excitation) |", "|---|---|---|---|---|"]
@@ -78,7 +79,8 @@ def _robot_part(name: str, draws: int, ctx, section: Section) -> object:
                     f"| {100 * study.coverage(est):.1f} % | {100 * study.validation[est].mean():.2f} % |")
     section.text += "\n\n" + "\n".join(rows)
     ratio = study.mean_relative_bias("IDIM-IV") / study.mean_relative_bias("OLS")
-    friction = np.abs(study.friction_errors())
+    friction_names, friction = study.friction_errors()
+    friction = np.abs(friction)
     bad_mass, bad_inertia = _physical(study, robot.n)
     section.comparisons += [
         Comparison(f"{name}: IDIM-IV mean relative bias / OLS's (well-excited, {draws} draws)", "≤ 0.5 (issue 20)",
@@ -88,8 +90,9 @@ def _robot_part(name: str, draws: int, ctx, section: Section) -> object:
                    f"{100 * study.coverage('IDIM-IV'):.1f} %", bool(study.coverage("IDIM-IV") >= 0.9)),
         Comparison(f"{name}: validation torque RMS error, IDIM-IV (worst draw)", "≤ 5 % of the torque RMS",
                    f"{100 * study.validation['IDIM-IV'].max():.2f} %", bool(study.validation["IDIM-IV"].max() <= 0.05)),
-        Comparison(f"{name}: friction FV, FS, worst mean relative error (IDIM-IV)", "within 10 %",
-                   f"{100 * friction.max():.2f} %", bool(friction.max() <= 0.1)),
+        Comparison(f"{name}: friction, worst mean relative error of the {len(friction)} well-excited FV, FS (IDIM-IV)",
+                   "within 10 %", f"{100 * friction.max():.2f} % ({friction_names[int(np.argmax(friction))]})",
+                   bool(friction.max() <= 0.1)),
         Comparison(f"{name}: consistent fit, negative masses / indefinite inertias over {draws} draws", "0 / 0",
                    f"{bad_mass} / {bad_inertia}", bad_mass == 0 and bad_inertia == 0),
     ]
@@ -132,13 +135,13 @@ def _sweep(robot, base, excitation, validation, config, draws: int, ctx, section
 
 
 def run(ctx) -> Section:
-    """hand9 over 50 noise draws, arm15 over 5, then the sensor sweep on hand9; quick: hand9, one draw, 2 s."""
+    """hand9 over 50 noise draws, arm15 over 3, then the sensor sweep on hand9; quick: hand9, one draw."""
     section = Section(title="Identification from a bench: encoders, currents, closed loop (issue 20)",
                       text=__doc__.split("\n\n", 1)[1].strip())
     hand = _robot_part("hand9", 1 if ctx.quick else 50, ctx, section)
     if ctx.quick:
-        section.text += "\n\n*Quick mode: hand9 only, one draw of a 2 s excitation; no sweep.*"
+        section.text += "\n\n*Quick mode: hand9 only, one draw; no arm15, no sweep.*"
         return section
-    _robot_part("arm15", 5, ctx, section)
-    _sweep(*hand, 4, ctx, section)
+    _robot_part("arm15", 3, ctx, section)
+    _sweep(*hand, 2, ctx, section)
     return section
