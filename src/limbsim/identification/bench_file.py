@@ -42,12 +42,13 @@ def write_recording(path, recording: BenchRecording, joints: list[str]) -> Path:
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> rec = BenchRecording(np.array([0.0, 0.001]), np.array([[0.5], [0.25]]), counts=np.array([[3], [4]]))
+    >>> rec = BenchRecording(np.array([0.0, 0.001, 0.002]), np.array([[0.5], [0.25], [0.0]]),
+    ...                      counts=np.array([[3], [4], [5]]))
     >>> p = write_recording(pathlib.Path(tempfile.mkdtemp()) / "run.csv", rec, ["mcp"])
     >>> p.read_text().splitlines()[0]
     't,counts_mcp,current_mcp'
     >>> read_recording(p, ["mcp"]).counts[:, 0].tolist()
-    [3, 4]
+    [3, 4, 5]
     """
     path = Path(path)
     cols = _columns(recording, joints)

@@ -101,9 +101,10 @@ def filter_states(q, rate: float, processing: Processing) -> Filtered:
 
     Examples
     --------
-    >>> t = np.arange(2000) / 1000.0
-    >>> f = filter_states(np.sin(2 * np.pi * t)[:, None], 1000.0, Processing(10.0, 25, 200))
-    >>> bool(np.allclose(f.qdd[200:-200, 0], -(2 * np.pi) ** 2 * np.sin(2 * np.pi * t[200:-200]), rtol=0, atol=1e-3))
+    >>> t = np.arange(3000) / 1000.0
+    >>> f = filter_states(np.sin(2 * np.pi * t)[:, None], 1000.0, Processing(20.0, 40, 100))
+    >>> inner = slice(300, -300)       # the zero-phase filter's end transients are trimmed in use
+    >>> bool(np.allclose(f.qdd[inner, 0], -(2 * np.pi) ** 2 * np.sin(2 * np.pi * t[inner]), rtol=0, atol=1e-3))
     True
     """
     qf = processing.butterworth(q, rate)
