@@ -29,12 +29,16 @@ def plot_error_boxes(path, study, title: str) -> None:
     fig, axes = plt.subplots(len(estimators), 1, figsize=(max(8, 0.28 * len(idx) + 2), 2.1 * len(estimators)),
                              sharex=True, sharey=True, squeeze=False)
     spread = max(np.percentile(np.abs(study.relative_errors(e)[:, idx]) * 100, 99) for e in estimators)
+    # Symmetric-log beyond ±2 %: one estimator's 1e4 % errors (OLS on arm15's fingers) must not flatten the rest.
+    symlog = spread > 50
     for ax, est in zip(axes[:, 0], estimators):
         errors = study.relative_errors(est)[:, idx] * 100
         ax.boxplot(errors, widths=0.6, showfliers=True, flierprops={"markersize": 2})
         ax.axhline(0, color="0.3", lw=0.8)
         ax.plot(np.arange(1, len(idx) + 1), errors.mean(axis=0), "r.", ms=4, label="mean (bias)")
         ax.set_ylabel(f"{est}\nerror [%]", fontsize=8)
+        if symlog:
+            ax.set_yscale("symlog", linthresh=2.0)
         ax.set_ylim(-1.1 * spread, 1.1 * spread)
         ax.grid(axis="y", lw=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper right")
@@ -69,10 +73,9 @@ def plot_sweep(path, labels: list[str], rows: dict[str, tuple[list[float], list[
         for ax, values in zip(axes, (bias, spread)):
             ax.bar(x + (k - (len(rows) - 1) / 2) * width, np.asarray(values) * 100, width, label=name)
     for ax, what in zip(axes, ("mean |relative bias| [%]", "mean relative spread (std over draws) [%]")):
-        ax.set_xticks(x, labels, fontsize=8)
+        ax.set_xticks(x, [label.replace(", ", ",\n") for label in labels], fontsize=8)
         ax.set_ylabel(what, fontsize=8)
-        ax.set_yscale("log")
-        ax.grid(axis="y", lw=0.3, which="both")
+        ax.grid(axis="y", lw=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
