@@ -233,7 +233,7 @@ def idim_iv(robot, base: BaseParameters, excitation, config: BenchConfig, proces
         The simulated plant takes, for each parameter whose estimate is poorly determined
         (σ > |value| / 2), the description's base value times this instead (a CAD value): the
         instrument needs a plant whose mass matrix is positive definite, which unexcited
-        directions of an estimate need not give (arm15's WLS estimate does not).
+        directions of an estimate need not give (a 15-joint arm's WLS estimate in the report does not).
 
     Returns
     -------

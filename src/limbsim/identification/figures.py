@@ -29,7 +29,7 @@ def plot_error_boxes(path, study, title: str) -> None:
     fig, axes = plt.subplots(len(estimators), 1, figsize=(max(8, 0.28 * len(idx) + 2), 2.1 * len(estimators)),
                              sharex=True, sharey=True, squeeze=False)
     spread = max(np.percentile(np.abs(study.relative_errors(e)[:, idx]) * 100, 99) for e in estimators)
-    # Symmetric-log beyond ±2 %: one estimator's 1e4 % errors (OLS on arm15's fingers) must not flatten the rest.
+    # Symmetric-log beyond ±2 %: one estimator's 1e4 % errors (OLS on an arm's light fingers) must not flatten the rest.
     symlog = spread > 50
     for ax, est in zip(axes[:, 0], estimators):
         errors = study.relative_errors(est)[:, idx] * 100
