@@ -27,9 +27,7 @@ def identify_on_bench(r, bench: Path, data: Path | None, excitation_file: Path |
              "(IDIM-IV re-simulates it; the filters follow its bandwidth)")
     try:
         config = BenchConfig.from_toml(bench)
-        config.per_joint("gear_ratio", r.n)  # a list of the wrong length fails here, naming the field
-        for name in config._PER_JOINT:
-            config.per_joint(name, r.n)
+        config.check_joints(r.n)
     except BenchFileError as exc:
         fail(f"--bench {exc}")
     rng = np.random.default_rng(seed)

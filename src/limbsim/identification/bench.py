@@ -176,6 +176,17 @@ class BenchConfig:
             raise BenchFileError(path, [f"unknown field(s) {unknown} in [bench]; fields are {sorted(known)}"])
         return cls(**table, source=str(path))
 
+    def check_joints(self, n: int) -> None:
+        """BenchFileError naming every per-joint field whose list does not have n entries."""
+        problems = []
+        for name in self._PER_JOINT:
+            try:
+                self.per_joint(name, n)
+            except BenchFileError as exc:
+                problems += exc.problems
+        if problems:
+            raise BenchFileError(self.source, problems)
+
     def per_joint(self, name: str, n: int) -> np.ndarray:
         """A per-joint field as an (n,) array; BenchFileError naming it if a list has the wrong length."""
         value = np.asarray(getattr(self, name), dtype=float)
