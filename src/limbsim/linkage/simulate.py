@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..control.robust.loop import ControlLoop, InverseDynamics
+from ..control.robust.loop import ControlLoop, InverseDynamics, PathShape
 from ..control.trajectory import rest_to_rest
 from .dynamics import FingerDynamics, dead_zone
 from .params import BODIES, FingerParameters, load_parameters
@@ -58,7 +58,9 @@ class SimConfig:
         Seed of the noise generator.
     ramp_time : float
         0 for a step reference; otherwise the reference moves from 0 to `reference` along a
-        quintic rest-to-rest path of this duration [s] (a reference prefilter, 2-DOF).
+        rest-to-rest path of this duration [s] (a reference prefilter, 2-DOF).
+    path : PathShape or None
+        Shape of that path; None: the quintic.
     feedforward : bool
         Add the nominal model's voltage along the reference path (inverse dynamics with the
         shipped parameters: S·r̈ + ½S'·ṙ² − Q_g + damping·ṙ + Coulomb, over k_f) to the
@@ -98,6 +100,7 @@ class SimConfig:
     anti_windup: bool = True
     delay: int = 0
     adc_bits: int | None = None
+    path: PathShape | None = None
 
     def reference_at(self, t):
         """The reference r(t) [m] seen by the controller."""
@@ -108,6 +111,9 @@ class SimConfig:
         t = np.asarray(t, dtype=float)
         if self.ramp_time == 0:
             return np.full_like(t, self.reference), np.zeros_like(t), np.zeros_like(t)
+        if self.path is not None:
+            s, ds, dds = self.path(np.minimum(t / self.ramp_time, 1.0))
+            return self.reference * s, self.reference * ds / self.ramp_time, self.reference * dds / self.ramp_time ** 2
         path = rest_to_rest([0.0], [self.reference], self.ramp_time).evaluate(np.atleast_1d(t))
         return tuple(x[:, 0].reshape(t.shape) for x in path)
 
@@ -227,7 +233,8 @@ def finger_loop(controller, config: SimConfig = SimConfig(), tables: FingerTable
                        offset=width if config.offset_compensation else 0.0, offset_band=config.offset_band,
                        saturation=config.saturation, anti_windup=config.anti_windup, reference_filter=reference_filter,
                        friction=(tables.dyn.params.coulomb_force() / tables.dyn.force_per_volt
-                                 if config.friction_compensation else 0.0), friction_band=config.friction_band)
+                                 if config.friction_compensation else 0.0), friction_band=config.friction_band,
+                       path=config.path)
 
 
 def simulate(controller, config: SimConfig = SimConfig(), draws: Draws | None = None,

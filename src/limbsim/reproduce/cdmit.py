@@ -53,7 +53,7 @@ def c_loop_run(d, reference: float, frictions=FRICTION_CASES, tables: FingerTabl
     """
     tables = tables if tables is not None else FingerTables()
     base = SimConfig(reference=reference, Ts=d.discrete.Ts, ramp_time=d.ramp_time, feedforward=d.feedforward,
-                     friction_compensation=d.friction_compensation)
+                     friction_compensation=d.friction_compensation, path=d.path)
     cfg = dataclasses.replace(base, delay=1, adc_bits=12)
     draws = Draws.friction_cases(frictions)
     loop = finger_loop(d.discrete, cfg, tables, d.reference_filter)
@@ -355,7 +355,7 @@ def run(ctx: ReportContext) -> Section:
             continue      # --quick: the scheduled design only
         sse = steady_state_error(d.discrete, d.ramp_time, d.feedforward, tables, t_end=1.2 if ctx.quick else 2.0,
                                  references=(0.0215,) if ctx.quick else REFERENCES,
-                                 friction_compensation=d.friction_compensation)
+                                 friction_compensation=d.friction_compensation, path=d.path)
         worst = max(sse, key=sse.get)
         rows.append(Comparison(f"{d.name}: steady-state error max |r − y| for t ≥ 1 s, worst of both references "
                                "and friction ±50 % [µm]", "target < 1 µm (issue #17)",
@@ -488,7 +488,8 @@ def run(ctx: ReportContext) -> Section:
     ctx.progress("cdmit: C export")
     d_tu.discrete.to_json(out / "cdmit_controller.json")
     write_loop_c(finger_loop(d_sc.discrete, SimConfig(ramp_time=d_sc.ramp_time, feedforward=d_sc.feedforward,
-                                                      friction_compensation=d_sc.friction_compensation), tables),
+                                                      friction_compensation=d_sc.friction_compensation,
+                                                      path=d_sc.path), tables),
                  out / "cdmit_loop.c", name="cdmit_loop")
     if ctx.quick:
         rows.append(Comparison("C loop (cdmit_loop.c) in closed loop with the finger", "—",

@@ -18,11 +18,12 @@ from ...linkage.linearise import linearise
 from ...linkage.simulate import Draws, FingerTables, SimConfig, simulate
 from .analysis import closed_loop_poles, loop_report, step_metrics
 from .discrete import DiscreteController
+from .loop import PathShape, smooth_bang_bang
 from .hinf import THESIS_WEIGHTS, Weights, reduce_controller, synthesise
 from .pid import tune_pid
 
 __all__ = ["TUNED_WEIGHTS", "REFERENCES", "STROKE_REFERENCES", "scheduled", "FRICTION_CASES", "FingerDesign", "design", "design_pid",
-           "bang_bang_time", "evaluate", "loop_shaping_design", "LOOP_SHAPING_W1", "loop_stability", "monte_carlo", "reduce_stably", "steady_state_error", "synthesis_plant", "tuned_design"]
+           "bang_bang_time", "evaluate", "SCHEDULED_PATH", "SCHEDULED_RAMP", "loop_shaping_design", "LOOP_SHAPING_W1", "loop_stability", "monte_carlo", "reduce_stably", "steady_state_error", "synthesis_plant", "tuned_design"]
 
 #: The thesis's references (Figs 4.15, 4.17) [m] and friction cases (§4.2, ±50 %).
 REFERENCES = (0.017, 0.0215)
@@ -46,6 +47,14 @@ TUNED_INPUT_DISTURBANCE = 1.0
 LOOP_SHAPING_W1 = (2730.0, 4.0, 400.0)
 TUNED_RAMP = 0.28
 TUNED_FEEDFORWARD = True
+#: The scheduled design's reference path (issue #17): a smooth bang-bang shape over 0.31 s instead
+#: of the 0.28 s quintic. Its peak acceleration is 4.7·d/T² against the quintic's 5.77·d/T², so the
+#: nominal feed-forward of the 2.15 cm step fits the 3.5 V left past the dead zone with room for the
+#: feedback against friction ±50 %. It accelerates for 57 % of the path and brakes harder, because
+#: friction and back-EMF help the braking. The ramps take 10 % of each phase, so the jerk is
+#: bounded and the acceleration is zero at both ends. The 2 % band is reached at about 0.87·T = 0.27 s.
+SCHEDULED_RAMP = 0.31
+SCHEDULED_PATH = dict(accel_fraction=0.57, ramp_fraction=0.1)
 
 
 def synthesis_plant(G: control.StateSpace, shift: float = 1e-4) -> control.StateSpace:
@@ -76,6 +85,7 @@ class FingerDesign:
     feedforward : bool  (nominal-model feedforward along the prefiltered reference)
     reference_filter : DiscreteController or None  (2-DOF term on r, e.g. the PID's −D(s)·r)
     friction_compensation : bool  (nominal Coulomb force on the sign of the tracking error)
+    path : PathShape or None  (shape of the reference path; None: the quintic)
     metrics : dict (reference, friction scale) -> StepMetrics on the nonlinear finger
     """
 
@@ -96,6 +106,7 @@ class FingerDesign:
     reduction_note: str = ""
     reference_filter: DiscreteController | None = None
     friction_compensation: bool = False
+    path: PathShape | None = None
 
     @property
     def stable(self) -> bool:
@@ -109,13 +120,15 @@ class FingerDesign:
 
 def evaluate(controller: DiscreteController, ramp_time: float = 0.0, tables: FingerTables | None = None,
              t_end: float = 1.0, references=REFERENCES, frictions=FRICTION_CASES, feedforward: bool = False,
-             reference_filter: DiscreteController | None = None, friction_compensation: bool = False) -> dict:
+             reference_filter: DiscreteController | None = None, friction_compensation: bool = False,
+             path: PathShape | None = None) -> dict:
     """Step metrics on the nonlinear finger for each (reference, friction scale)."""
     tables = tables if tables is not None else FingerTables()
     out = {}
     for r in references:
         res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
-                                             feedforward=feedforward, friction_compensation=friction_compensation),
+                                             feedforward=feedforward, friction_compensation=friction_compensation,
+                                             path=path),
                        Draws.friction_cases(frictions), tables, reference_filter=reference_filter)
         for i, f in enumerate(frictions):
             out[(r, f)] = step_metrics(res.t, res.y[i], r, res.u_cmd[i])
@@ -166,12 +179,14 @@ def reduce_stably(K, G, Ts: float, order: int | None = None, tol: float = 0.01):
 
 def steady_state_error(controller: DiscreteController, ramp_time: float = 0.0, feedforward: bool = False,
                        tables: FingerTables | None = None, references=REFERENCES, frictions=FRICTION_CASES,
-                       after: float = 1.0, t_end: float = 2.0, friction_compensation: bool = False) -> dict:
+                       after: float = 1.0, t_end: float = 2.0, friction_compensation: bool = False,
+                       path: PathShape | None = None) -> dict:
     """max |r − y(t)| for `after` ≤ t ≤ `t_end` [m] on the nonlinear finger, per (reference, friction)."""
     out = {}
     for r in references:
         res = simulate(controller, SimConfig(reference=r, t_end=t_end, Ts=controller.Ts, ramp_time=ramp_time,
-                                             feedforward=feedforward, friction_compensation=friction_compensation),
+                                             feedforward=feedforward, friction_compensation=friction_compensation,
+                                             path=path),
                        Draws.friction_cases(frictions), tables)
         late = res.t >= after
         for i, f in enumerate(frictions):
@@ -261,7 +276,8 @@ def tuned_design(**kwargs) -> FingerDesign:
 def scheduled(d: FingerDesign, dyn: FingerDynamics | None = None, tables: FingerTables | None = None,
               references=STROKE_REFERENCES, evaluate_nonlinear: bool = True) -> FingerDesign:
     """`d` with its discrete controller gain-scheduled by the inertia ratio σ(x) = a(x)/a(0)
-    (:mod:`.schedule`) and the loop's friction compensation on the tracking error, evaluated at
+    (:mod:`.schedule`), the loop's friction compensation on the tracking error and the
+    smooth bang-bang reference path (:data:`SCHEDULED_RAMP`, :data:`SCHEDULED_PATH`), evaluated at
     `references` with friction ±50 %. Margins and stability
     stay those at rest (σ(0) = 1); :func:`.schedule.stroke_analysis` checks every other point."""
     from dataclasses import replace
@@ -271,10 +287,10 @@ def scheduled(d: FingerDesign, dyn: FingerDynamics | None = None, tables: Finger
     disc = DiscreteController(d.discrete.A, d.discrete.B, d.discrete.C, d.discrete.D, d.discrete.Ts,
                               name=d.discrete.name + "_sched", schedule=inertia_schedule(dyn))
     out = replace(d, name=d.name + ", inertia-scheduled + friction compensation", discrete=disc, metrics={},
-                  friction_compensation=True)
+                  friction_compensation=True, ramp_time=SCHEDULED_RAMP, path=smooth_bang_bang(**SCHEDULED_PATH))
     if evaluate_nonlinear:
-        out.metrics = evaluate(disc, d.ramp_time, tables, references=references, feedforward=d.feedforward,
-                               friction_compensation=True)
+        out.metrics = evaluate(disc, out.ramp_time, tables, references=references, feedforward=d.feedforward,
+                               friction_compensation=True, path=out.path)
     return out
 
 

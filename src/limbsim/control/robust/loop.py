@@ -3,8 +3,9 @@
 One call of :meth:`ControlLoop.step` per sample, from the set-point and the measured position
 y [m] to the driver voltage [V], does what the evaluated loop does and nothing else:
 
-1. **reference path** (2-DOF prefilter): a new set-point starts a quintic rest-to-rest path
-   from the current reference, of duration ``ramp_time`` (0: a step);
+1. **reference path** (2-DOF prefilter): a new set-point starts a rest-to-rest path from the
+   current reference, of duration ``ramp_time`` (0: a step), shaped by the quintic or by a
+   tabulated :class:`PathShape` (e.g. :func:`smooth_bang_bang`, near time-optimal);
 2. **feed-forward**: the nominal model's voltage along the path (:class:`InverseDynamics`);
 3. **feedback**: the discrete controller on e = r − y, scaled by its gain schedule σ(y)
    (:class:`.DiscreteController`), plus an optional filter on the reference (a 2-DOF term:
@@ -34,7 +35,7 @@ import numpy as np
 
 from .discrete import DiscreteController
 
-__all__ = ["InverseDynamics", "ControlLoop", "conditioning_gain", "quintic"]
+__all__ = ["InverseDynamics", "ControlLoop", "PathShape", "conditioning_gain", "quintic", "smooth_bang_bang"]
 
 
 def quintic(tau):
@@ -49,6 +50,115 @@ def quintic(tau):
     t2 = tau * tau
     return (t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau)), t2 * (30.0 + tau * (-60.0 + 30.0 * tau)),
             tau * (60.0 + tau * (-180.0 + 120.0 * tau)))
+
+
+def _lerp(table: np.ndarray, s) -> np.ndarray:
+    """`table` at fractional index s, linear between points and held at the ends (as the C code does it)."""
+    s = np.clip(s, 0.0, table.size - 1.0)
+    i = np.minimum(s.astype(int), table.size - 2)
+    return table[i] + (s - i) * (table[i + 1] - table[i])
+
+
+@dataclass(frozen=True)
+class PathShape:
+    """A rest-to-rest path shape s(τ) with s(0) = 0, s(1) = 1 and its derivatives ds/dτ, d²s/dτ²,
+    tabulated on a uniform grid of τ ∈ [0, 1] and interpolated linearly (the C export does the same).
+
+    Attributes
+    ----------
+    s, ds, dds : (n,) ndarray
+        The shape and its first and second derivatives in τ on τ_i = i/(n − 1).
+    name : str
+        What the shape is, for the report and the C file's header.
+
+    Examples
+    --------
+    >>> tau = np.linspace(0.0, 1.0, 101)
+    >>> p = PathShape(*quintic(tau), name="quintic")
+    >>> [round(float(v), 6) for v in p(0.5)]
+    [0.5, 1.875, 0.0]
+    """
+
+    s: np.ndarray
+    ds: np.ndarray
+    dds: np.ndarray
+    name: str = "tabulated"
+
+    def __post_init__(self):
+        arrays = [np.asarray(getattr(self, k), dtype=float).ravel() for k in ("s", "ds", "dds")]
+        if arrays[0].size < 2 or not all(a.size == arrays[0].size and np.all(np.isfinite(a)) for a in arrays):
+            raise ValueError("s, ds and dds must be finite tables of the same length ≥ 2")
+        if abs(arrays[0][0]) > 1e-12 or abs(arrays[0][-1] - 1.0) > 1e-12:
+            raise ValueError(f"a rest-to-rest shape runs from s(0) = 0 to s(1) = 1, got {arrays[0][0]!r} … {arrays[0][-1]!r}")
+        for k, a in zip(("s", "ds", "dds"), arrays):
+            object.__setattr__(self, k, a)
+
+    def __call__(self, tau):
+        """(s, ds/dτ, d²s/dτ²) at τ (clipped to [0, 1])."""
+        x = np.asarray(tau, dtype=float) * (self.s.size - 1)
+        return _lerp(self.s, x), _lerp(self.ds, x), _lerp(self.dds, x)
+
+
+def smooth_bang_bang(accel_fraction: float = 0.5, ramp_fraction: float = 0.1, n: int = 1001,
+                     oversample: int = 20) -> PathShape:
+    """A near time-optimal rest-to-rest shape: constant acceleration for the first `accel_fraction`
+    of the path, constant deceleration for the rest (a bang-bang path), each phase entered and left
+    through half-cosine ramps over `ramp_fraction` of its length (bounded jerk, zero acceleration
+    at both ends, so a feed-forward along it starts and ends at the static voltage).
+
+    Against the quintic's peak acceleration 5.77·d/T² it needs about 4/(1 − ramp_fraction)·d/T²
+    for a symmetric path (bang-bang: 4·d/T²). An accel_fraction above ½ accelerates longer and
+    brakes harder, which suits a plant whose damping helps the braking. The deceleration level
+    follows from ∫s″ dτ = 0; the shape is integrated by the trapezoidal rule on `oversample`·(n − 1)
+    intervals and scaled to s(1) = 1.
+
+    Parameters
+    ----------
+    accel_fraction : float
+        Share of the path spent accelerating, in (0, 1).
+    ramp_fraction : float
+        Share of each phase spent on each of its two ramps, in (0, ½].
+    n : int
+        Points of the table (≥ 2).
+    oversample : int
+        Integration intervals per table interval.
+
+    Returns
+    -------
+    PathShape
+
+    Examples
+    --------
+    >>> p = smooth_bang_bang(0.5, 0.1)
+    >>> round(float(p(0.5)[0]), 6), round(float(p.dds.max()), 2), float(p.dds[0]), round(float(p.ds[-1]), 9)
+    (0.5, 4.44, 0.0, 0.0)
+    """
+    if not 0 < accel_fraction < 1:
+        raise ValueError(f"accel_fraction must lie in (0, 1), got {accel_fraction!r}")
+    if not 0 < ramp_fraction <= 0.5:
+        raise ValueError(f"ramp_fraction must lie in (0, 0.5], got {ramp_fraction!r}")
+    if n < 2 or oversample < 1:
+        raise ValueError(f"n must be ≥ 2 and oversample ≥ 1, got {n!r}, {oversample!r}")
+    tau = np.linspace(0.0, 1.0, oversample * (n - 1) + 1)
+
+    def plateau(t0, t1):   # 1 on [t0, t1] with half-cosine ramps of width ramp_fraction·(t1 − t0) inside it
+        w = ramp_fraction * (t1 - t0)
+        edge = np.clip(np.minimum(tau - t0, t1 - tau) / w, 0.0, 1.0)
+        return np.where((tau >= t0) & (tau <= t1), 0.5 - 0.5 * np.cos(np.pi * edge), 0.0)
+
+    def integral(f):   # cumulative trapezoid from τ = 0
+        return np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(tau))])
+
+    up, down = plateau(0.0, accel_fraction), plateau(accel_fraction, 1.0)
+    acc = up - integral(up)[-1] / integral(down)[-1] * down   # ∫ acc = 0: the path ends at rest
+    vel = integral(acc)
+    pos = integral(vel)
+    scale = pos[-1]
+    pick = slice(None, None, oversample)
+    s = pos[pick] / scale
+    s[-1] = 1.0
+    return PathShape(s, vel[pick] / scale, acc[pick] / scale,
+                     name=f"smooth bang-bang (accelerating {accel_fraction:g} of the path, ramps {ramp_fraction:g} of each phase)")
 
 
 @dataclass(frozen=True)
@@ -101,10 +211,7 @@ class InverseDynamics:
 
     def lookup(self, table: np.ndarray, r) -> np.ndarray:
         """`table` interpolated linearly at r [m] (held at the ends), as the C code does it."""
-        s = np.clip((np.asarray(r, dtype=float) - self.x0) / self.dx, 0.0, table.size - 1.0)
-        i = np.minimum(s.astype(int), table.size - 2)
-        f = s - i
-        return table[i] + f * (table[i + 1] - table[i])
+        return _lerp(table, (np.asarray(r, dtype=float) - self.x0) / self.dx)
 
     def voltage(self, r, rd, rdd) -> np.ndarray:
         """The feed-forward voltage [V] at position r [m], speed ṙ [m/s], acceleration r̈ [m/s²]."""
@@ -175,7 +282,9 @@ class ControlLoop:
     feedback : DiscreteController
         e = r − y [m] → voltage [V], with its optional gain schedule on y.
     ramp_time : float
-        Duration of the quintic reference path [s]; 0 for steps.
+        Duration of the reference path [s]; 0 for steps.
+    path : PathShape or None
+        Shape of the reference path; None: the quintic.
     feedforward : InverseDynamics or None
         Needs ramp_time > 0.
     offset, offset_band : float
@@ -210,8 +319,11 @@ class ControlLoop:
     reference_filter: DiscreteController | None = None
     friction: float = 0.0
     friction_band: float = 1e-4
+    path: PathShape | None = None
 
     def __post_init__(self):
+        if self.path is not None and not isinstance(self.path, PathShape):
+            raise TypeError(f"path must be a PathShape or None, got {type(self.path).__name__}")
         if not isinstance(self.feedback, DiscreteController):
             raise TypeError(f"feedback must be a DiscreteController, got {type(self.feedback).__name__}")
         for name, low in (("ramp_time", 0.0), ("offset", 0.0), ("friction", 0.0)):
@@ -255,7 +367,7 @@ class ControlLoop:
         if self.ramp_time == 0:
             return self.r_to.copy(), np.zeros_like(d), np.zeros_like(d)
         T = self.ramp_time
-        s, ds, dds = quintic(np.minimum(self.k * self.Ts / T, 1.0))
+        s, ds, dds = (quintic if self.path is None else self.path)(np.minimum(self.k * self.Ts / T, 1.0))
         return self.r_from + d * s, d * ds / T, d * dds / (T * T)
 
     def step(self, setpoint, y) -> np.ndarray:

@@ -100,7 +100,8 @@ def loop_c_source(loop: ControlLoop, name: str | None = None) -> str:
         f" * Ts = {_num(K.Ts)} s. Call {nm}_step once per sample with the set-point and the measured",
         " * position; it returns the driver voltage. Compile with -D" + P + "_FLOAT32 for single precision.",
         " * " + " -> ".join(stage for stage, present in (
-            (f"quintic reference path ({_num(loop.ramp_time)} s)", loop.ramp_time > 0),
+            (f"{'quintic' if loop.path is None else comment_text(loop.path.name)} reference path "
+             f"({_num(loop.ramp_time)} s)", loop.ramp_time > 0),
             ("feed-forward", ff is not None), ("feedback" + (" (gain-scheduled)" if K.schedule is not None else ""), True),
             ("reference filter", F is not None), ("friction compensation", loop.friction > 0),
             ("dead-zone offset", loop.offset > 0),
@@ -160,6 +161,11 @@ def loop_c_source(loop: ControlLoop, name: str | None = None) -> str:
                   f"    return {nm}_sg[lo] + (y - {nm}_sx[lo]) / ({nm}_sx[hi] - {nm}_sx[lo]) * ({nm}_sg[hi] - {nm}_sg[lo]);",
                   "}"]
     ramp = loop.ramp_time
+    if ramp > 0 and loop.path is not None:
+        m = loop.path.s.size
+        lines += [f"static const {R} {nm}_ps[{m}] = {_array(loop.path.s)};  /* path shape s(tau) and its derivatives */",
+                  f"static const {R} {nm}_pds[{m}] = {_array(loop.path.ds)};",
+                  f"static const {R} {nm}_pdds[{m}] = {_array(loop.path.dds)};"]
     lines += ["",
               f"/* the reference path at the state's sample: r, dr/dt, d2r/dt2 */",
               f"static void {nm}_reference(const {nm}_state *s, {R} *r, {R} *rd, {R} *rdd)",
@@ -167,6 +173,17 @@ def loop_c_source(loop: ControlLoop, name: str | None = None) -> str:
               f"    {R} d = s->r_to - s->r_from;"]
     if ramp == 0:
         lines += [f"    *r = s->r_to; *rd = ({R})0; *rdd = ({R})0; (void)d;", "}"]
+    elif loop.path is not None:   # the tabulated shape, interpolated as PathShape does
+        lines += [f"    {R} tau = ({R})s->k * {c(K.Ts)} / {c(ramp)};",
+                  f"    if (tau > ({R})1) tau = ({R})1;",
+                  f"    {R} q = tau * ({R}){m - 1};",
+                  "    int i = (int)q;",
+                  f"    if (i > {m - 2}) i = {m - 2};",
+                  f"    {R} f = q - ({R})i;",
+                  f"    *r = s->r_from + d * ({nm}_ps[i] + f * ({nm}_ps[i + 1] - {nm}_ps[i]));",
+                  f"    *rd = d * ({nm}_pds[i] + f * ({nm}_pds[i + 1] - {nm}_pds[i])) / {c(ramp)};",
+                  f"    *rdd = d * ({nm}_pdds[i] + f * ({nm}_pdds[i + 1] - {nm}_pdds[i])) / ({c(ramp)} * {c(ramp)});",
+                  "}"]
     else:
         lines += [f"    {R} tau = ({R})s->k * {c(K.Ts)} / {c(ramp)};",
                   f"    if (tau > ({R})1) tau = ({R})1;",
