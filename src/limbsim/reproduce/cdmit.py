@@ -21,7 +21,7 @@ from ..control.robust.uncertainty import linear_monte_carlo, multiplicative_unce
 from ..io import atomic_path  # noqa: E402
 from ..control.robust.finger_design import (FRICTION_CASES, REFERENCES, STROKE_REFERENCES,  # noqa: E402
                                             TUNED_INPUT_DISTURBANCE, TUNED_RAMP,
-                                            TUNED_WEIGHTS, bang_bang_time, design, design_pid, evaluate,
+                                            SCHEDULED_RAMP, TUNED_WEIGHTS, bang_bang_time, design, design_pid, evaluate,
                                             loop_shaping_design, monte_carlo, scheduled, steady_state_error,
                                             synthesis_plant, tuned_design)
 from ..control.robust.hinf import THESIS_WEIGHTS, generalised_plant  # noqa: E402
@@ -176,9 +176,10 @@ def _stroke_rows(d, dyn, tables, out: Path, figures: list, n: int, references=ST
         row = _metric_row(ds.name, r, f, m, "< 5 %, ≤ 0.3 s, ≤ 5 V")
         if m.peak_voltage > 5 + 1e-9:
             tb = bang_bang_time(r, f, tables)
-            row.note += (f"; bang-bang at 5 V (3.5 V past the dead zone) needs {tb:.3f} s to reach {r * 100:.2f} cm, "
-                         f"leaving {0.3 - tb:.3f} s for a smooth path and the 2 % settling: within 5 V the loop "
-                         "cannot follow a path that fast, so the saturation carries the difference")
+            row.note += (f"; bang-bang at 5 V (3.5 V past the dead zone) needs {tb:.3f} s to reach {r * 100:.2f} cm: "
+                         + ("the reference cannot be reached in time within 5 V" if tb >= 0.3 else
+                            "below 0.3 s, so the bound does not show the reference unreachable: the miss is this "
+                            "loop's, not the finger's"))
         rows.append(row)
     return rows
 
@@ -376,7 +377,9 @@ def run(ctx: ReportContext) -> Section:
                 f"input-disturbance channel of weight {TUNED_INPUT_DISTURBANCE:g} V, a {TUNED_RAMP:g} s quintic "
                 "reference prefilter and the nominal model's feedforward voltage along it. Bang-bang at the full 5 V (3.5 V past the dead zone) needs 0.18–0.23 s "
                 "to reach 1.7–2.15 cm with friction ±50 %, so a 0.3 s settling leaves little room: the limbsim design "
-                "lets the driver saturate briefly.")
+                "with its quintic lets the driver saturate briefly. The scheduled design (below) replaces the quintic "
+                f"by a smooth bang-bang path over {SCHEDULED_RAMP:g} s, whose nominal feed-forward leaves room within "
+                "the 3.5 V past the dead zone for the feedback against friction ±50 %.")
 
     # --- over the whole stroke: fixed controller vs inertia-scheduled family -------------------
     ctx.progress("cdmit: linearisations along the stroke")
@@ -410,9 +413,10 @@ def run(ctx: ReportContext) -> Section:
 
     t_end = 1.0
     fig, (ay, au) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-    for d in (d_th, d_tu, d_gm, d_pid):
+    for d in (d_th, d_tu, d_gm, d_pid, d_sc):
         res = simulate(d.discrete, SimConfig(reference=0.017, t_end=t_end, ramp_time=d.ramp_time,
-                                                      feedforward=d.feedforward), tables=tables,
+                                             feedforward=d.feedforward, friction_compensation=d.friction_compensation,
+                                             path=d.path), tables=tables,
                        reference_filter=d.reference_filter)
         ay.plot(res.t, res.y[0] * 100, label=d.name)
         au.plot(res.t, res.u[0], label=d.name)
@@ -508,7 +512,8 @@ def run(ctx: ReportContext) -> Section:
                 f"the motor at most 5 V (saturation in the loop): {', '.join(saturated) or 'none'}; "
                 f"of these, with a demanded voltage never above 5 V: {', '.join(strict) or 'none'}. A quintic "
                 "reference that ends by 0.28 s already needs 4.9–6.2 V of feedforward (1.5 V offset included), so "
-                "the strict reading cannot hold at 2.15 cm (docs/cdmit.md).")
+                "with it the strict reading cannot hold at 2.15 cm; the scheduled design's smooth bang-bang path "
+                "needs less, and its rows (over the whole stroke, above) are judged on all three targets.")
     text.append("The object-inertia disturbance of 1 cm cannot be cancelled around 1.7 cm: it would need the slider "
                 f"at 1.7 + 1.0 = 2.7 cm, beyond the mechanism's end at {hi * 100:.2f} cm, so y dips while the slider "
                 "rests on the stop (right panel of the robustness figure).")

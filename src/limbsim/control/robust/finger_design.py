@@ -48,10 +48,10 @@ LOOP_SHAPING_W1 = (2730.0, 4.0, 400.0)
 TUNED_RAMP = 0.28
 TUNED_FEEDFORWARD = True
 #: The scheduled design's reference path (issue #17): a smooth bang-bang shape over 0.31 s instead
-#: of the 0.28 s quintic. Its peak acceleration is 4.7·d/T² against the quintic's 5.77·d/T², so the
-#: nominal feed-forward of the 2.15 cm step fits the 3.5 V left past the dead zone with room for the
-#: feedback against friction ±50 %. It accelerates for 57 % of the path and brakes harder, because
-#: friction and back-EMF help the braking. The ramps take 10 % of each phase, so the jerk is
+#: of the 0.28 s quintic. It accelerates at 3.9·d/T² for 57 % of the path and brakes at 5.2·d/T²
+#: (the quintic: ±5.77·d/T²), braking harder because friction and back-EMF help it, so following the
+#: 2.15 cm path needs at most 3.3 V past the dead zone for any friction of ±50 % (3.5 V available):
+#: the nominal feed-forward leaves the feedback room against the friction it does not know. The ramps take 10 % of each phase, so the jerk is
 #: bounded and the acceleration is zero at both ends. The 2 % band is reached at about 0.87·T = 0.27 s.
 SCHEDULED_RAMP = 0.31
 SCHEDULED_PATH = dict(accel_fraction=0.57, ramp_fraction=0.1)
