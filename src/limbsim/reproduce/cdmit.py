@@ -243,7 +243,7 @@ def run(ctx: ReportContext) -> Section:
     fd_err = max(np.max(np.abs((lk.solve(x + h).theta - lk.solve(x - h).theta) / (2 * h) - q.k) / np.abs(q.k).max())
                  for x, q in zip(xs[::30], poses[::30]))
     rows.append(Comparison("influence coefficients k1..k6 vs central differences (max relative error)",
-                           "eqs 3.2.15–3.2.42 (symbolic)", f"{fd_err:.1e}", agrees=fd_err < 1e-6))
+                           "eqs 3.2.15–3.2.42 (symbolic)", f"{fd_err:.1e}", agrees=bool(fd_err < 1e-6)))
     printed = LinkagePose(0.0, np.array([p.theta0[j] for j in range(3, 9)]), poses[0].k, poses[0].dk)
     text.append(f"The Table 5.4 pose is solved again from x2 = 0 (largest loop residual of the printed angles: "
                 f"{np.abs(lk.residuals(printed)).max():.1e} m; "
