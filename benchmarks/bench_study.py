@@ -55,16 +55,19 @@ def _timed_study(text: str, address: str) -> float:
 
 
 def _points_per_second(n: int, repeat: int = 3) -> tuple[float, float]:
-    """Best-of-`repeat` points/s with 1 and with 2 workers, the runs alternated so both see the same load."""
+    """Best-of-`repeat` points/s with 1 and with 2 workers, the runs alternated so both see the same load.
+
+    One cluster at a time: with both alive, the idle one's processes (nanny, worker and scheduler event
+    loops) share the 2 cores with the measured one (measured: 1.42× with both up, 2.06× one at a time).
+    """
     from dask.distributed import LocalCluster
 
     options = dict(threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40)
-    with LocalCluster(n_workers=1, **options) as one, LocalCluster(n_workers=2, **options) as two:
-        for cluster in (one, two):
-            _timed_study(SIZE.format(n=32), cluster.scheduler_address)   # warm: imports, robot cache
-        best = {1: 0.0, 2: 0.0}
-        for _ in range(repeat):
-            for workers, cluster in ((1, one), (2, two)):
+    best = {1: 0.0, 2: 0.0}
+    for _ in range(repeat):
+        for workers in (1, 2):
+            with LocalCluster(n_workers=workers, **options) as cluster:
+                _timed_study(SIZE.format(n=32), cluster.scheduler_address)   # warm: imports, robot cache
                 best[workers] = max(best[workers], n / _timed_study(SIZE.format(n=n), cluster.scheduler_address))
     return best[1], best[2]
 
@@ -133,7 +136,7 @@ def _rollout(batch: int, nstep: int) -> tuple[float, float]:
 
 def main() -> None:
     load = os.getloadavg()[0]
-    one, two = _points_per_second(128)
+    one, two = _points_per_second(512)
     per_loop, per_dask, per_raw = _overhead(300)
     n_states = 10000
     t_loop, t_raw, t_one, t_two = _rnea(n_states)
@@ -143,7 +146,7 @@ def main() -> None:
     body = f"""## Studies on Dask and batched evaluation (`python benchmarks/bench_study.py`)
 
 Points per second of a CPU-bound task (`size`, arm15, 201 samples), on a started LocalCluster (workers
-warmed by a small study first), 8 points a task, best of 3 runs alternating 1 and 2 workers; per-task overhead of `run_study` (submit, schedule, gather,
+warmed by a small study first, one cluster at a time), 8 points a task, 512 points, best of 3 runs alternating 1 and 2 workers; per-task overhead of `run_study` (submit, schedule, gather,
 one Parquet file written and renamed per batch) against a plain loop of the same `ishigami` points.
 Load average of the machine at the start: {load:.1f} (on {os.cpu_count()} cores; other jobs share them).
 
