@@ -200,7 +200,8 @@ def _write_batch(out: Path, b: int, ids: range, points, study: StudyDescription,
     for i, row in zip(ids, rows):
         record = {"point": i, "batch": b, "seed": point_seed(study.seed, i), **points[i], **row, "finished": now}
         records.append({name: record.get(name) for name in schema.names})
-    table = pa.Table.from_pylist(records, schema=schema)
+    # Column by column: from_pylist costs ~1 ms for a one-row table, which was a fifth of the per-task overhead.
+    table = pa.Table.from_pydict({name: [r[name] for r in records] for name in schema.names}, schema=schema)
     with atomic_path(_batch_file(out, b)) as tmp:
         pq.write_table(table, tmp)
 
