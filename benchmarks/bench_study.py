@@ -84,8 +84,11 @@ def _overhead(n: int) -> tuple[float, float]:
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=40) as cluster:
         _timed_study(TRIVIAL.format(n=8), cluster.scheduler_address)
-        dask = min(_timed_study(TRIVIAL.format(n=n), cluster.scheduler_address) for _ in range(2))
-        raw = min(_raw_dask(cluster, n) for _ in range(2))
+        # Best of 5, alternated with raw Dask: single runs of 300 tasks vary by ±15 % on the shared VM.
+        dask, raw = float("inf"), float("inf")
+        for _ in range(5):
+            dask = min(dask, _timed_study(TRIVIAL.format(n=n), cluster.scheduler_address))
+            raw = min(raw, _raw_dask(cluster, n))
     return loop / n, dask / n, raw / n
 
 
@@ -136,8 +139,10 @@ def _rollout(batch: int, nstep: int) -> tuple[float, float]:
 
 def main() -> None:
     load = os.getloadavg()[0]
-    one, two = _points_per_second(512)
+    # The overhead first: after the scaling runs' clusters close, the client process measured 5.4-7.3 ms
+    # a task where a fresh process measures 3.8-4.8 ms (the closed clusters' teardown still runs).
     per_loop, per_dask, per_raw = _overhead(300)
+    one, two = _points_per_second(512)
     n_states = 10000
     t_loop, t_raw, t_one, t_two = _rnea(n_states)
     r_loop, r_roll = _rollout(64, 200)
