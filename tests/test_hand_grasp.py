@@ -11,6 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from limbsim.cli.main import app
+from grasp_record import GraspRecord
 from test_hand_section import CLAW
 
 runner = CliRunner()
@@ -31,20 +32,14 @@ def test_grasp_lifts_and_holds_the_object_on_a_written_hand(claw_grasp):
     root, result = claw_grasp
     assert result.exit_code == 0, result.output
     assert "supervisor: completed" in result.output
-    with np.load(root / "out" / "grasp_mujoco.npz", allow_pickle=False) as z:
-        import json
-        meta = json.loads(str(z["meta"]))
-        t, obj, mount = z["t"], z["body_object"], z["body_mount"]
-    phases = {name: (start, end) for name, start, end in meta["phases"]}
+    record = GraspRecord.read(root / "out")
+    phases = record.phases
     assert list(phases)[:4] == ["approach", "grasping", "gripping", "lift"]
-    lift0, place = phases["lift"][0], phases["place"][0]
-    held = (t >= phases["hold"][0]) & (t <= place)
-    assert obj[held, 2].min() - obj[0, 2] > 0.045          # lifted 5 cm (the carriage's travel), within 5 mm
-    # the object in the carriage's frame (its rotation is constant: slides only) barely moves while held
-    rel = obj[held, :3] - mount[held, :3]
-    assert np.linalg.norm(rel - rel[0], axis=1).max() < 2e-3
-    assert np.isclose(obj[-1, 2], obj[0, 2], atol=5e-3)    # put back down on its post
-    assert lift0 > phases["gripping"][0]
+    hold, place = phases["hold"][0], phases["place"][0]
+    assert record.lowest_lift(hold, place) > 0.045             # lifted 5 cm (the carriage's travel), within 5 mm
+    assert record.slip(hold, place) < 2e-3                     # the object barely moves in the hand while held
+    assert np.isclose(record.obj[-1, 2], record.obj[0, 2], atol=5e-3)    # put back down on its post
+    assert phases["lift"][0] > phases["gripping"][0]
 
 
 def test_animate_replays_the_generic_grasp_scene(claw_grasp, tmp_path):

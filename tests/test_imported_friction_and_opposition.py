@@ -6,7 +6,6 @@ References: the URDF's own <dynamics> elements (ElementTree); Pinocchio's URDF p
 positions of the planned posture (not limbsim's kinematics, which the planner uses); MuJoCo's own record of the
 free object's pose.
 """
-import json
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -20,6 +19,7 @@ from limbsim.models.hand import hand_of
 from limbsim.sim.opposition import opposition_grips
 
 from conftest import example_robot_data
+from grasp_record import GraspRecord
 
 URDF = example_robot_data("allegro_hand_description/urdf/allegro_right_hand.urdf")
 runner = CliRunner()
@@ -90,15 +90,10 @@ def test_imported_hand_holds_a_5cm_100g_cylinder_for_2s_with_under_2mm_slip(alle
     root, result = allegro_grasp
     assert result.exit_code == 0, result.output
     assert "supervisor: completed" in result.output
-    with np.load(root / "grasp" / "grasp_mujoco.npz", allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        t, obj, mount = z["t"], z["body_object"], z["body_mount"]
-    phases = {name: (start, end) for name, start, end in meta["phases"]}
+    record = GraspRecord.read(root / "grasp")
+    phases = record.phases
     hold, place = phases["hold"], phases["place"]
     assert place[0] - hold[0] == pytest.approx(2.0, abs=1e-3)
-    lifted = (t >= phases["lift"][0]) & (t <= place[0])
-    held = (t >= hold[0]) & (t <= place[0])
-    assert obj[held, 2].min() - obj[0, 2] > 0.045                 # up with the carriage's 50 mm
-    rel = obj[lifted, :3] - mount[lifted, :3]                      # the mount only slides: its frame's axes are fixed
-    assert np.linalg.norm(rel - rel[0], axis=1).max() < 2e-3       # the headline: < 2 mm slip in the hand
-    assert np.isclose(obj[-1, 2], obj[0, 2], atol=5e-3)            # put back on its post
+    assert record.lowest_lift(hold[0], place[0]) > 0.045            # up with the carriage's 50 mm
+    assert record.slip(phases["lift"][0], place[0]) < 2e-3         # the headline: < 2 mm slip in the hand
+    assert np.isclose(record.obj[-1, 2], record.obj[0, 2], atol=5e-3)   # put back on its post
