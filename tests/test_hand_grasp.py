@@ -32,6 +32,7 @@ def test_grasp_lifts_and_holds_the_object_on_a_written_hand(claw_grasp):
     root, result = claw_grasp
     assert result.exit_code == 0, result.output
     assert "supervisor: completed" in result.output
+    assert "held [s]" in result.output and "\\[" not in result.output   # units printed literally, not escaped
     record = GraspRecord.read(root / "out")
     phases = record.phases
     assert list(phases)[:4] == ["approach", "grasping", "gripping", "lift"]

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import typer
-from rich.markup import escape
 from rich.table import Table
 
 from .common import console, fail, load_robot, output_errors, progress_bar, require_choice
@@ -120,7 +119,7 @@ def grasp(
         console.print(f"supervisor: {run.supervisor.outcome}; phases: {phases}")
     console.print("wrote " + ", ".join(str(f) for f in files))
     if scheme in PRINTED_VARIANTS:
-        console.print(f"scheme: {escape(PRINTED_VARIANTS[scheme][as_printed])}")
+        console.print(f"scheme: {PRINTED_VARIANTS[scheme][as_printed]}")
     if run.diverged and as_printed:
         # The documented outcome of the printed scheme (docs/force-control.md), not a failure of the command.
         console.print(f"as printed, the loop diverged at t = {run.result.t[-1]:.3g} s, as documented: nothing holds "
@@ -155,7 +154,7 @@ def _mujoco_grasp(r, shape, size, mass, grip, force, hold, out: Path) -> None:
         for name, value in (("lifted [mm]", 1e3 * m.lift), ("held [s]", held),
                             ("largest slip in the hand while lifted [mm]", 1e3 * m.slip),
                             ("object tilt at the end [°]", np.degrees(m.tilt))):
-            table.add_row(escape(name), f"{value:.3f}")
+            table.add_row(name, f"{value:.3f}")
     console.print(table)
     console.print(f"supervisor: {sup.outcome}; phases: " + ", ".join(f"{p} {t0:.2f} s" for p, t0, _ in scene.phases))
     with output_errors("--out", out):
