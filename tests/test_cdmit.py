@@ -226,6 +226,12 @@ def test_reproduce_section_quick(tmp_path):
     rows = {c.quantity: c for c in section.comparisons}
     erratum7 = next(c for q, c in rows.items() if q.startswith("closed-loop poles of eq 4.1.5"))
     assert erratum7.agrees is False and "+0.175" in erratum7.limbsim
+    assert erratum7.erratum == "cdmit_index (seed 001), item 1"    # the thesis's error, told apart from ours
+    errata = (Path(__file__).parents[1] / "docs" / "errata.md").read_text()
+    for c in section.comparisons:
+        if c.erratum:
+            heading, _, item = c.erratum.partition(", item ")
+            assert f"## {heading}" in errata and f"\n{item}. **" in errata, c.erratum
     tuned = [c for q, c in rows.items() if q.startswith("H∞, limbsim weights + prefilter + feedforward: r = ")]
     assert len(tuned) == 6
     for c in tuned:   # a mark judges every target: a demand above 5 V is never ✔

@@ -84,11 +84,13 @@ class Study:
 
     def mean_relative_bias(self, estimator: str) -> float:
         """Mean over the well-excited parameters of |mean over draws of (θ̂ − θ)| / |θ|."""
-        return float(np.mean(np.abs(self.relative_errors(estimator).mean(axis=0))[self.well_excited]))
+        return float(np.mean(np.abs(self.relative_errors(estimator)[:, self.well_excited].mean(axis=0))))
 
     def relative_spread(self, estimator: str) -> float:
         """Mean over the well-excited parameters of the standard deviation over draws of θ̂ / |θ|."""
-        return float(np.mean(self.relative_errors(estimator).std(axis=0)[self.well_excited]))
+        # Only the well-excited columns: a parameter whose truth is ~0 has relative errors near 1e300,
+        # whose squares overflowed (three RuntimeWarnings in the main job) before being masked away.
+        return float(np.mean(self.relative_errors(estimator)[:, self.well_excited].std(axis=0)))
 
     def coverage(self, estimator: str, z: float = 1.96) -> float:
         """Fraction of (draw, well-excited parameter) pairs whose ±z σ interval holds the truth."""

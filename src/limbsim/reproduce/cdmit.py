@@ -39,6 +39,11 @@ from .report import Comparison, ReportContext, Section, fmt  # noqa: E402
 __all__ = ["run", "c_loop_run"]
 
 
+def _erratum(item: int) -> str:
+    """The docs/errata.md entry of seed 001 that shows the thesis wrong in a row."""
+    return f"cdmit_index (seed 001), item {item}"
+
+
 def c_loop_run(d, reference: float, frictions=FRICTION_CASES, tables: FingerTables | None = None,
                workdir: Path | None = None) -> dict:
     """The design's whole loop exported to C (:mod:`…loop_c`), compiled in double and in single
@@ -234,7 +239,8 @@ def run(ctx: ReportContext) -> Section:
     lo, hi = lk.range_of_motion()
     rows.append(Comparison("slider range on which the three loops close [mm]",
                            "25 mm stroke (§4.2)", f"{lo * 1e3:.2f} … {hi * 1e3:.2f}", agrees=hi >= p.links["stroke"],
-                           note="loop 1 (x3 + x'4 = 26.4 mm) reaches its dead centre at |R2| = 26.4 mm"))
+                           note="loop 1 (x3 + x'4 = 26.4 mm) reaches its dead centre at |R2| = 26.4 mm",
+                           erratum=_erratum(3)))
     res0 = np.abs(lk.residuals(lk.solve(0.0))).max()
     xs = np.linspace(0.0, hi * 0.995, 300)
     poses = [lk.solve(x) for x in xs]
@@ -282,10 +288,11 @@ def run(ctx: ReportContext) -> Section:
                            fmt(vf[0]["c"]), agrees=False, note="constant in our model"))
     rows.append(Comparison("ẋ2² coefficient ½S'/k_f along the stroke [V·s²/m²]", f"{-THESIS_359['c2']} (eq 3.5.9, −0.0818985)",
                            ", ".join(fmt(v["q"]) for v in vf), agrees=False,
-                           note="position dependent; there is no ẋ³ term in a Lagrangian model with constant coefficients"))
+                           note="position dependent; there is no ẋ³ term in a Lagrangian model with constant coefficients",
+                           erratum=_erratum(8)))
     rows.append(Comparison("x2 coefficient (gravity stiffness)/k_f [V/m]", f"{THESIS_359['c0']} (eq 3.5.9)",
                            ", ".join(fmt(v["dg"]) for v in vf), agrees=False,
-                           note="0 with gravity normal to the finger's plane (the data file's default)"))
+                           note="0 with gravity normal to the finger's plane (the data file's default)", erratum=_erratum(8)))
     vert = FingerDynamics(dataclasses.replace(p, gravity=np.array([0.0, -9.81])))
     rows.append(Comparison("voltage holding the extended finger against in-plane gravity (g = −9.81 j0) [V]",
                            "not discussed", f"{vert.rest_voltage(0.0):.2f}", agrees=None,
@@ -300,13 +307,15 @@ def run(ctx: ReportContext) -> Section:
     Gp, G359 = thesis_plant(), thesis_plant_from_359()
     rows.append(Comparison("linearised A[1,:] and B[1] at rest", "A = [−2.409, −9.75], B = 19.509 (eq 4.1.1)",
                            f"A = [{G.A[1, 0]:.4g}, {G.A[1, 1]:.4g}], B = {G.B[1, 0]:.4g}", agrees=False,
-                           note=f"eq 3.5.9 itself gives A = [{G359.A[1, 0]:.4g}, {G359.A[1, 1]:.4g}], B = {G359.B[1, 0]:.4g} (erratum 7)"))
+                           note=f"eq 3.5.9 itself gives A = [{G359.A[1, 0]:.4g}, {G359.A[1, 1]:.4g}], B = {G359.B[1, 0]:.4g} (erratum 7)",
+                           erratum=_erratum(1)))
     K415 = thesis_controller()
     cl_poles = np.sort_complex(control.poles(control.feedback(Gp * K415, 1)))
     unstable = cl_poles[cl_poles.real > 0]
     rows.append(Comparison("closed-loop poles of eq 4.1.5 on eq 4.1.1 (right half-plane)", "stable (implied)",
                            ", ".join(f"{z.real:+.3f}{z.imag:+.3f}j" for z in unstable) or "none",
-                           agrees=unstable.size == 0, note="erratum 7: the printed controller destabilises the printed plant"))
+                           agrees=unstable.size == 0, note="erratum 7: the printed controller destabilises the printed plant",
+                           erratum=_erratum(1)))
 
     # --- H∞ with the thesis's weights ------------------------------------------------------
     ctx.progress("cdmit: H-infinity, thesis weights")
@@ -316,10 +325,10 @@ def run(ctx: ReportContext) -> Section:
     d_th_thesis_plant = synthesise(Gp, THESIS_WEIGHTS)
     rows.append(Comparison("γ_opt with the thesis's weights on eq 4.1.1", "‖·‖∞ ≤ 1 required (eq 2.3.22)",
                            f"{d_th_thesis_plant.gamma_opt:.3f}", agrees=d_th_thesis_plant.gamma_opt <= 1,
-                           note="W_T(0) = 10 and T(0) ≈ 1 force γ ≥ 10"))
+                           note="W_T(0) = 10 and T(0) ≈ 1 force γ ≥ 10", erratum=_erratum(7)))
     d_th = design(THESIS_WEIGHTS, dyn, tables=tables, name="H∞, thesis weights")
     rows.append(Comparison("γ_opt / γ used, thesis weights on our plant", "≤ 1",
-                           f"{d_th.gamma_opt:.3f} / {d_th.gamma:.3f}", agrees=False))
+                           f"{d_th.gamma_opt:.3f} / {d_th.gamma:.3f}", agrees=False, erratum=_erratum(7)))
     rows.append(Comparison("fastest controller pole at γ_opt (hinfsyn) vs at 1.05 γ_opt (sb10fd) [rad/s]", "—",
                            f"{raw_fast:.2e} vs {np.max(np.abs(control.poles(d_th.K))):.3g}",
                            agrees=None, note="the near-optimal artefact pole, removed by designing slightly sub-optimal"))
