@@ -107,6 +107,9 @@ def test_long_cells_are_folded_and_escaped():
     md = render_markdown([Section("S", comparisons=[Comparison("f", formula, "y", False)])])
     row = next(line for line in md.splitlines() if line.startswith("| f |"))
     assert "<details><summary>" in row and "<b>" not in row and "&lt;b&gt;" in row
+    long_name = "C loop of a design with a long name: r = 2.15 cm, friction ×1.5 " * 4
+    md = render_markdown([Section("S", comparisons=[Comparison(long_name, "1", "2", True)])])
+    assert f"| {long_name} |" in md   # the quantity names the row: never folded
 
 
 def test_cli_only_merges_into_the_existing_report(tmp_path, sections):

@@ -147,7 +147,7 @@ def run_section(target: str, ctx: ReportContext) -> Section:
         return Section(title=target, error=f"{type(exc).__name__}: {exc}\n\n{traceback.format_exc()}")
 
 
-def _cell(text: str) -> str:
+def _cell(text: str, fold: bool = True) -> str:
     """Table cell text: a literal '|' (as in |x|) would end the cell; a long one is folded.
 
     Examples
@@ -159,7 +159,7 @@ def _cell(text: str) -> str:
     True
     """
     text = str(text).replace("\n", " ")
-    if len(text) > FOLD_CHARS:
+    if fold and len(text) > FOLD_CHARS:
         # <details> keeps a 400-character closed form from stretching the whole table; escaped, since it is HTML.
         text = (f"<details><summary>{html.escape(text[:80])}…</summary>{html.escape(text)}</details>")
     return text.replace("|", "\\|")
@@ -206,8 +206,9 @@ def render_markdown(sections: list[Section]) -> str:
         if s.comparisons:
             lines += ["| quantity | thesis | limbsim | status | note |", "|---|---|---|---|---|"]
             for c in s.comparisons:
-                cells = (c.quantity, c.thesis, c.limbsim, _status(c), _note(c))
-                lines.append("| " + " | ".join(_cell(x) for x in cells) + " |")
+                # The quantity names the row (its reference, its friction case): it is never folded.
+                cells = (_cell(c.quantity, fold=False), *(_cell(x) for x in (c.thesis, c.limbsim, _status(c), _note(c))))
+                lines.append("| " + " | ".join(cells) + " |")
             lines.append("")
         for name, caption in s.figures:
             lines += [f"![{caption}]({name})", "", f"*{caption}*", ""]
